@@ -1,0 +1,230 @@
+"""Problem files (TOML) -> validated :class:`Scenario`.
+
+A problem file describes one scenario, and optionally a ``[sweep]`` of
+parameters to vary (see :mod:`afo_opt.batch`). Every section is optional and
+defaults to the paper's values; unknown keys are errors, so a typo never
+silently falls back to a default. Keys carry their unit as a suffix.
+
+Errors are :class:`ProblemFileError` with a one-line message
+``"<file>: <key>: <reason>"``.
+
+Sections (all keys optional)::
+
+    job = "simulate"            # simulate | plan | compare (what `afo-opt batch` runs)
+    name = "paper"
+
+    [model]                     # afo_opt.params.LegParameters fields
+    m0_kg = 50.0                # ... l1_m, l2_m, I1_kgm2, I2_kgm2, com1_frac, g_mps2, lm_ref_m
+
+    [start]                     # initial stance state; default: the paper's posture at rest
+    theta1_rad = 1.8
+    theta2_rad = 0.4
+    dtheta1_radps = 0.0
+    dtheta12_radps = 0.0        # absolute thigh rate
+
+    [stance]
+    speed_mps = 1.0             # forward tangential speed reference v_ly_ref
+    omega_radps = 50.0          # PD pole (eq 16)
+    control_rate_Hz = 1000.0
+    torque_limit_Nm = 300.0     # optional, per actuator
+    max_duration_s = 3.0
+
+    [controller]
+    kind = "pd"                 # pd | passive | cartesian | qp | qp-passive
+    K_fix_Nmprad = 550.0        # passive spring (eq 13-14)
+    theta12_0_rad = 2.0         # spring equilibrium (not in the paper)
+
+    [walk]
+    steps = 1
+    step_poles = [0.0, 0.0]     # step-to-step closed-loop poles (eq 20)
+    upper_body_com_m = 0.0      # l of b^2 = g/(r+l)
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .params import LegParameters, ParameterError
+
+__all__ = [
+    "ProblemFileError",
+    "ModelSection",
+    "StartSection",
+    "StanceSection",
+    "ControllerSection",
+    "WalkSection",
+    "Scenario",
+    "load_problem",
+    "parse_problem",
+    "format_validation_error",
+]
+
+
+class ProblemFileError(ValueError):
+    """A problem file that cannot be used; the message is one line naming file, key and reason."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+def _finite(name: str, value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError(f"must be finite, got {value!r}")
+    return value
+
+
+class ModelSection(_Section):
+    """The leg's physical parameters (Table I defaults); see :class:`LegParameters`."""
+
+    m0_kg: float = 50.0
+    m1_kg: float = 1.8
+    m2_kg: float = 3.6
+    l1_m: float = 0.4
+    l2_m: float = 0.4
+    I1_kgm2: float = 0.217
+    I2_kgm2: float = 0.434
+    com1_frac: float = 0.5
+    com2_frac: float = 0.5
+    g_mps2: float = 9.8
+    lm_ref_m: float = 0.78
+
+    @model_validator(mode="after")
+    def _physical(self) -> "ModelSection":
+        try:
+            self.to_params()
+        except ParameterError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    def to_params(self) -> LegParameters:
+        return LegParameters(**self.model_dump())
+
+
+class StartSection(_Section):
+    """Initial stance state: the paper's posture ``(1.8, 0.4)`` at rest by default."""
+
+    theta1_rad: float = 1.8
+    theta2_rad: float = 0.4
+    dtheta1_radps: float = 0.0
+    dtheta12_radps: float = 0.0
+
+    @field_validator("theta2_rad")
+    @classmethod
+    def _knee(cls, v: float) -> float:
+        if not 0.0 < v < math.pi:
+            raise ValueError(f"knee angle must lie in (0, pi) rad (knee forward, not straight), got {v!r}")
+        return v
+
+
+class StanceSection(_Section):
+    """Stance reference and control loop."""
+
+    speed_mps: float = 1.0
+    omega_radps: float = Field(50.0, gt=0.0)
+    control_rate_Hz: float = Field(1000.0, gt=0.0, le=1e6)
+    torque_limit_Nm: float | None = Field(None, gt=0.0)
+    max_duration_s: float = Field(3.0, gt=0.0)
+
+    @field_validator("speed_mps")
+    @classmethod
+    def _speed(cls, v: float) -> float:
+        if not (math.isfinite(v) and 0.0 < v <= 5.0):
+            raise ValueError(f"walking speed must lie in (0, 5] m/s, got {v!r}")
+        return v
+
+
+ControllerKind = Literal["pd", "passive", "cartesian", "qp", "qp-passive"]
+
+
+class ControllerSection(_Section):
+    """Which stance controller, and its spring (passive variants)."""
+
+    kind: ControllerKind = "pd"
+    K_fix_Nmprad: float = Field(550.0, ge=0.0)
+    theta12_0_rad: float = 2.0
+
+
+class WalkSection(_Section):
+    """Multi-step walking (Section V)."""
+
+    steps: int = Field(1, ge=1, le=1000)
+    step_poles: tuple[float, float] = (0.0, 0.0)
+    upper_body_com_m: float = Field(0.0, ge=0.0)
+
+    @field_validator("step_poles")
+    @classmethod
+    def _poles(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if any(not (-1.0 < p < 1.0) for p in v):
+            raise ValueError(f"step-to-step poles must lie inside the unit circle (-1, 1), got {list(v)}")
+        return v
+
+
+class Scenario(_Section):
+    """One validated scenario; the library objects come from its ``to_*`` helpers."""
+
+    job: Literal["simulate", "plan", "compare"] = "simulate"
+    name: str = "scenario"
+    model: ModelSection = ModelSection()
+    start: StartSection = StartSection()
+    stance: StanceSection = StanceSection()
+    controller: ControllerSection = ControllerSection()
+    walk: WalkSection = WalkSection()
+    sweep: dict[str, Any] | None = None
+
+    def leg_params(self) -> LegParameters:
+        return self.model.to_params()
+
+
+def format_validation_error(exc: ValidationError) -> str:
+    """The first error of a pydantic validation as ``key: reason``."""
+    err = exc.errors()[0]
+    loc = ".".join(str(p) for p in err["loc"])
+    msg = err["msg"]
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif msg.startswith("Value error, "):
+        msg = msg[len("Value error, ") :]
+    # Cross-field checks (e.g. LegParameters) name their own key: "key: reason".
+    named = re.match(r"^([A-Za-z_][A-Za-z0-9_]*): (.*)$", msg)
+    if named and err["type"] == "value_error":
+        loc = f"{loc}.{named.group(1)}" if loc else named.group(1)
+        msg = named.group(2)
+    if "input" in err and err["type"] not in ("value_error", "extra_forbidden", "missing"):
+        msg = f"{msg} (got {err['input']!r})"
+    return f"{loc}: {msg}" if loc else msg
+
+
+def parse_problem(data: dict[str, Any], source: str = "<problem>") -> Scenario:
+    """Validate a problem already parsed from TOML (a dict) into a :class:`Scenario`."""
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ProblemFileError(f"{source}: {format_validation_error(exc)}") from None
+
+
+def load_problem(path: str | Path) -> Scenario:
+    """Read and validate a TOML problem file.
+
+    Raises:
+        ProblemFileError: missing or unreadable file, TOML syntax error, unknown
+            key, wrong type or unphysical value (one line: file, key, reason).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ProblemFileError(f"{path}: no such problem file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ProblemFileError(f"{path}: cannot read: {exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemFileError(f"{path}: not valid TOML: {exc}") from None
+    return parse_problem(data, str(path))
