@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ._app import CLIError, app, err_console
+from ._app import CLIError, app
 
 # Each command module registers itself on `app` when imported.
 from . import info  # noqa: F401,E402
@@ -14,6 +14,11 @@ __all__ = ["app", "main"]
 
 def main() -> None:
     """Entry point of the ``afo-opt`` console script: one-line errors, no tracebacks."""
+    def say(message: str) -> None:
+        # Plain stderr (not rich): one line, never wrapped, whatever the terminal width.
+        if message:
+            sys.stderr.write(f"error: {message}\n")
+
     from ..leg_coords import SingularPostureError
     from ..params import ParameterError
     from ..problem_file import ProblemFileError
@@ -21,23 +26,23 @@ def main() -> None:
     try:
         rv = app(standalone_mode=False)
     except CLIError as exc:
-        err_console.print(f"error: {exc}", markup=False, highlight=False)
+        say(f"{exc}")
         sys.exit(exc.code)
     except (ParameterError, ProblemFileError, SingularPostureError) as exc:
-        err_console.print(f"error: {exc}", markup=False, highlight=False)
+        say(f"{exc}")
         sys.exit(2)
     except KeyboardInterrupt:
-        err_console.print("interrupted", markup=False)
+        say("interrupted")
         sys.exit(130)
     except SystemExit:
         raise
     except Exception as exc:  # usage errors and anything else: one line, no traceback
         # Typer vendors click, so match its usage errors by shape rather than class.
         if hasattr(exc, "format_message") and hasattr(exc, "exit_code"):
-            err_console.print(f"error: {exc.format_message()}", markup=False, highlight=False)
+            say(f"{exc.format_message()}")
             sys.exit(exc.exit_code)
         if type(exc).__name__ == "Abort":
             sys.exit(130)
-        err_console.print(f"error: {type(exc).__name__}: {exc}", markup=False, highlight=False)
+        say(f"{type(exc).__name__}: {exc}")
         sys.exit(1)
     sys.exit(rv if isinstance(rv, int) else 0)

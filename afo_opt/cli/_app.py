@@ -23,7 +23,7 @@ app = typer.Typer(
 )
 
 console = Console()
-err_console = Console(stderr=True)
+err_console = Console(stderr=True, soft_wrap=True)
 
 #: Exit codes: 1 = the computation failed (solver, simulation), 2 = bad input.
 EXIT_FAILED = 1
