@@ -38,6 +38,16 @@ Sections (all keys optional)::
     steps = 1
     step_poles = [0.0, 0.0]     # step-to-step closed-loop poles (eq 20)
     upper_body_com_m = 0.0      # l of b^2 = g/(r+l)
+
+    [patient]                   # optional: [model] from body size (Winter's table)
+    height_m = 1.70             # see afo_opt.anthropometry; excludes [model] masses,
+    body_mass_kg = 65.0         # lengths, inertias, COMs and lm_ref_m
+    lm_ref_frac = 0.975         # lm_ref = lm_ref_frac * 2 l
+
+    [sweep]                     # what `afo-opt batch` varies (docs/batch.md)
+    mode = "product"            # product | zip
+    "stance.speed_mps" = { start = 0.6, stop = 1.6, step = 0.1 }
+    "controller.K_fix_Nmprad" = [300.0, 550.0, 800.0]
 """
 
 from __future__ import annotations
@@ -59,6 +69,8 @@ __all__ = [
     "StanceSection",
     "ControllerSection",
     "WalkSection",
+    "PatientSection",
+    "SweepSection",
     "Scenario",
     "load_problem",
     "parse_problem",
@@ -166,6 +178,122 @@ class WalkSection(_Section):
         return v
 
 
+class PatientSection(_Section):
+    """A person's height and mass; replaces the [model] section's masses, lengths and
+    inertias by Winter's anthropometric table (see :mod:`afo_opt.anthropometry`)."""
+
+    height_m: float
+    body_mass_kg: float
+    lm_ref_frac: float = 0.975
+
+    @model_validator(mode="after")
+    def _physical(self) -> "PatientSection":
+        try:
+            self.to_params()
+        except ParameterError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    def to_params(self, g_mps2: float = 9.8) -> LegParameters:
+        from .anthropometry import leg_parameters_from_body
+
+        return leg_parameters_from_body(self.height_m, self.body_mass_kg, self.lm_ref_frac, g_mps2)
+
+
+#: [model] keys that a [patient] section sets (all but gravity).
+PATIENT_MODEL_KEYS = ("m0_kg", "m1_kg", "m2_kg", "l1_m", "l2_m", "I1_kgm2", "I2_kgm2", "com1_frac", "com2_frac", "lm_ref_m")
+
+
+def _sweep_range_values(key: str, spec: dict[str, Any]) -> tuple[float, ...]:
+    """Values of ``{start, stop, step}`` (stop included within 1e-9 step) or ``{start, stop, num}``."""
+    unknown = set(spec) - {"start", "stop", "step", "num"}
+    if unknown:
+        raise ValueError(f"{key}.{sorted(unknown)[0]}: unknown key (a range has start, stop and step or num)")
+    for k in ("start", "stop"):
+        if k not in spec:
+            raise ValueError(f"{key}.{k}: missing (a range has start, stop and step or num)")
+    if ("step" in spec) == ("num" in spec):
+        raise ValueError(f"{key}: a range needs exactly one of step or num")
+    for k, v in spec.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"{key}.{k}: must be a finite number, got {v!r}")
+    start, stop = float(spec["start"]), float(spec["stop"])
+    if stop < start:
+        raise ValueError(f"{key}.stop: must be >= start ({start!r}), got {stop!r}")
+    if "step" in spec:
+        step = float(spec["step"])
+        if step <= 0.0:
+            raise ValueError(f"{key}.step: must be > 0, got {step!r}")
+        n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    else:
+        n = spec["num"]
+        if not isinstance(n, int) or n < 1:
+            raise ValueError(f"{key}.num: must be an integer >= 1, got {n!r}")
+        step = (stop - start) / (n - 1) if n > 1 else 0.0
+    if n > 100_000:
+        raise ValueError(f"{key}: range has {n} values (limit 100000)")
+    # 12 significant digits hide the binary noise of start + i*step (0.6 + 7*0.1).
+    return tuple(float(f"{start + i * step:.12g}") for i in range(n))
+
+
+class SweepSection(_Section):
+    """Parameters to vary: ``"section.key" = [values]`` or ``{start, stop, step|num}``.
+
+    ``mode = "product"`` (default) runs the cartesian product, ``"zip"`` pairs the
+    i-th values (equal lengths). Ranges are expanded here; values are checked
+    against their section when the cases are built (:mod:`afo_opt.batch.sweep`).
+    """
+
+    mode: Literal["product", "zip"] = "product"
+    parameters: dict[str, tuple[Any, ...]]
+
+    @model_validator(mode="before")
+    @classmethod
+    def _normalise(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        flat: dict[str, Any] = {}
+
+        def walk(prefix: str, d: dict[str, Any]) -> None:
+            for k, v in d.items():
+                name = f"{prefix}.{k}" if prefix else k
+                if isinstance(v, dict) and not ({"start", "stop", "step", "num"} & set(v)):
+                    walk(name, v)  # unquoted dotted keys: stance.speed_mps = [...]
+                else:
+                    flat[name] = v
+
+        walk("", {k: v for k, v in data.items() if k != "mode"})
+        if not flat:
+            raise ValueError("empty sweep: give at least one parameter to vary, e.g. \"stance.speed_mps\" = [0.8, 1.0]")
+        params: dict[str, tuple[Any, ...]] = {}
+        for key, spec in flat.items():
+            section, _, field = key.partition(".")
+            target = _SWEEPABLE.get(section)
+            if target is None or not field or "." in field:
+                raise ValueError(f"{key}: unknown sweep parameter (use section.key, sections: {', '.join(_SWEEPABLE)})")
+            if field not in target.model_fields:
+                raise ValueError(f"{key}: unknown key of [{section}]")
+            if isinstance(spec, dict):
+                values = _sweep_range_values(key, spec)
+            elif isinstance(spec, list):
+                if not spec:
+                    raise ValueError(f"{key}: empty list of values")
+                values = tuple(spec)
+            else:
+                raise ValueError(f"{key}: must be a list of values or a {{start, stop, step|num}} range, got {spec!r}")
+            params[key] = values
+        mode = data.get("mode", "product")
+        if mode == "zip" and len({len(v) for v in params.values()}) > 1:
+            lengths = ", ".join(f"{k}: {len(v)}" for k, v in params.items())
+            raise ValueError(f"mode: zip needs lists of equal length, got {lengths}")
+        return {"mode": mode, "parameters": params}
+
+    @property
+    def n_cases(self) -> int:
+        lengths = [len(v) for v in self.parameters.values()]
+        return lengths[0] if self.mode == "zip" else math.prod(lengths)
+
+
 class Scenario(_Section):
     """One validated scenario; the library objects come from its ``to_*`` helpers."""
 
@@ -176,10 +304,42 @@ class Scenario(_Section):
     stance: StanceSection = StanceSection()
     controller: ControllerSection = ControllerSection()
     walk: WalkSection = WalkSection()
-    sweep: dict[str, Any] | None = None
+    patient: PatientSection | None = None
+    sweep: SweepSection | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _patient_sets_model(cls, data: Any) -> Any:
+        # A valid [patient] fills [model] from anthropometry, so every consumer of
+        # scenario.model sees the person; an invalid one is reported by field validation.
+        if not isinstance(data, dict) or not isinstance(data.get("patient"), dict):
+            return data
+        model = data.get("model", {})
+        if not isinstance(model, dict):
+            return data
+        try:
+            patient = PatientSection.model_validate(data["patient"])
+        except ValidationError:
+            return data
+        clash = [k for k in PATIENT_MODEL_KEYS if k in model]
+        if clash:
+            raise ValueError(f"model.{clash[0]}: set by the [patient] section (anthropometry); remove one of them")
+        derived = patient.to_params(float(model.get("g_mps2", 9.8)))
+        return {**data, "model": {**model, **{k: getattr(derived, k) for k in PATIENT_MODEL_KEYS}}}
 
     def leg_params(self) -> LegParameters:
         return self.model.to_params()
+
+
+#: Sections whose keys a [sweep] may vary.
+_SWEEPABLE: dict[str, type[BaseModel]] = {
+    "model": ModelSection,
+    "start": StartSection,
+    "stance": StanceSection,
+    "controller": ControllerSection,
+    "walk": WalkSection,
+    "patient": PatientSection,
+}
 
 
 def format_validation_error(exc: ValidationError) -> str:
@@ -192,7 +352,7 @@ def format_validation_error(exc: ValidationError) -> str:
     elif msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
     # Cross-field checks (e.g. LegParameters) name their own key: "key: reason".
-    named = re.match(r"^([A-Za-z_][A-Za-z0-9_]*): (.*)$", msg)
+    named = re.match(r"^([A-Za-z_][A-Za-z0-9_.]*): (.*)$", msg)
     if named and err["type"] == "value_error":
         loc = f"{loc}.{named.group(1)}" if loc else named.group(1)
         msg = named.group(2)
