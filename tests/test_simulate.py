@@ -1,0 +1,128 @@
+"""Simulator: the paper's PD stance acceptance, integrator accuracy, events and outputs."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from afo_opt.controllers.base import Command, ConstantSpeedReference
+from afo_opt.controllers.pd import LegPDController
+from afo_opt.results import TIME_SERIES_COLUMNS, read_csv_columns
+from afo_opt.simulate import simulate_stance
+
+REF = ConstantSpeedReference(lm_ref_m=0.78, v_ly_ref_mps=1.0)
+
+
+class _Const:
+    """A controller returning fixed torques (or raising / NaN) for event tests."""
+
+    def __init__(self, tau=(0.0, 0.0), fail_at=None, exc=None):
+        self.name = "const"
+        self.tau, self.fail_at, self.exc = tau, fail_at, exc
+
+    def reset(self, q, v):
+        pass
+
+    def command(self, t_s, q, v):
+        if self.fail_at is not None and t_s >= self.fail_at:
+            if self.exc is not None:
+                raise self.exc
+            return Command(math.nan, 0.0)
+        return Command(*self.tau)
+
+    def stats(self):
+        return {}
+
+
+@pytest.fixture(scope="module")
+def paper_run(paper_model):
+    return simulate_stance(paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], reference=REF)
+
+
+def test_paper_pd_stance_acceptance(paper_run):
+    tr = paper_run
+    c = tr.columns
+    assert tr.success and tr.status == "kicked_out"
+    after = c["t_s"] > 0.1
+    assert np.max(np.abs(c["v_ly_mps"][after] - 1.0)) < 0.05 * 1.0
+    assert np.max(np.abs(c["lm_m"][after] - 0.78)) < 0.010
+    # the hip passes from behind the ankle (x < 0) to ahead of it (x > 0)
+    assert c["hip_x_m"][0] < 0.0 < c["hip_x_m"][-1]
+    # kick-out located exactly at the mirrored leg angle pi - alpha0
+    assert abs(c["alpha_rad"][-1] - (math.pi - 2.0)) < 1e-7
+    assert list(c)[: len(TIME_SERIES_COLUMNS)] == list(TIME_SERIES_COLUMNS)
+    assert all(np.all(np.isfinite(c[k])) for k in TIME_SERIES_COLUMNS)
+
+
+def test_halving_the_integration_step_changes_nothing_visible(paper_model, paper_run):
+    fine = simulate_stance(
+        paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], reference=REF, substeps=8
+    )
+    a, b = paper_run.columns, fine.columns
+    assert fine.status == "kicked_out" and len(a["t_s"]) == len(b["t_s"])
+    assert abs(a["t_s"][-1] - b["t_s"][-1]) < 1e-8
+    for k in ("theta1_rad", "theta2_rad", "dtheta1_radps", "dtheta12_radps"):
+        assert np.max(np.abs(a[k] - b[k])) < 1e-8
+    assert np.max(np.abs(a["tau1_Nm"] - b["tau1_Nm"])) < 1e-4
+
+
+def test_rk4_conserves_energy_of_the_unactuated_leg(paper_model):
+    """Zero torque: mechanical energy (Pinocchio's, independent of the integrator) is constant."""
+    m = paper_model
+    tr = simulate_stance(m, _Const(), [1.4, 1.2], [0.5, -0.3], max_duration_s=0.25, min_leg_length_m=0.05,
+                         floor_m=-1.0)  # fmt: skip
+    c = tr.columns
+    energies = []
+    for k in range(0, len(c["t_s"]), 10):
+        q = np.array([c["theta1_rad"][k], c["theta2_rad"][k]])
+        v = np.array([c["dtheta1_radps"][k], c["dtheta12_radps"][k] - c["dtheta1_radps"][k]])
+        energies.append(pin.computeKineticEnergy(m.model, m.data, q, v) + pin.computePotentialEnergy(m.model, m.data, q))
+    energies = np.array(energies)
+    assert np.ptp(energies) < 1e-6 * abs(energies[0]) + 1e-6
+
+
+def test_collapse_is_located_and_data_kept(paper_model):
+    tr = simulate_stance(paper_model, _Const(), [1.8, 0.4], [0.0, 0.0], min_leg_length_m=0.5)
+    assert not tr.success and tr.status == "leg_collapse"
+    c = tr.columns
+    assert abs(c["lm_m"][-1] - 0.5) < 1e-6
+    assert np.all(c["lm_m"][:-1] > 0.5)
+    assert tr.n_samples > 10 and "leg collapse" in tr.message
+
+
+def test_non_finite_torque_stops_cleanly(paper_model):
+    tr = simulate_stance(paper_model, _Const(tau=(10.0, 10.0), fail_at=0.05), [1.8, 0.4], [0.0, 0.0])
+    assert tr.status == "non_finite_torque" and not tr.success
+    assert all(np.all(np.isfinite(tr.columns[k])) for k in TIME_SERIES_COLUMNS)
+    assert abs(tr.columns["t_s"][-1] - 0.049) < 1e-12
+
+
+def test_controller_exception_is_a_status(paper_model):
+    tr = simulate_stance(paper_model, _Const(fail_at=0.01, exc=RuntimeError("solver died")), [1.8, 0.4], [0, 0])
+    assert tr.status == "controller_error" and "solver died" in tr.message
+
+
+def test_torque_limit_saturates_and_counts(paper_model):
+    tr = simulate_stance(paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], torque_limit_Nm=60.0)
+    c = tr.columns
+    assert np.max(np.abs(c["tau1_Nm"])) <= 60.0 + 1e-12 and np.max(np.abs(c["tau12_Nm"])) <= 60.0 + 1e-12
+    assert tr.counters["saturations"] == int(np.sum(c["saturated"][:-1])) > 0
+
+
+def test_start_past_an_event_is_rejected(paper_model):
+    with pytest.raises(ValueError, match="leg_collapse"):
+        simulate_stance(paper_model, _Const(), [1.0, 2.9], [0.0, 0.0])
+
+
+def test_write_round_trips(tmp_path, paper_run):
+    csv_path, json_path = paper_run.write(tmp_path, "stance")
+    back = read_csv_columns(csv_path)
+    for k in TIME_SERIES_COLUMNS:
+        assert np.array_equal(back[k], np.asarray(paper_run.columns[k], dtype=float))
+    summary = json.loads(json_path.read_text())
+    assert summary["success"] is True and summary["status"] == "kicked_out"
+    assert summary["metrics"]["max_abs_lm_error_m"] < 0.03
