@@ -1,0 +1,173 @@
+"""Job registry: a job name -> ``function(scenario) -> dict`` of metrics.
+
+A job function takes a validated :class:`~afo_opt.problem_file.Scenario` and
+returns a flat dict of scalar metrics (float, int, bool or str). Two keys are
+reserved: ``success`` (bool, default True) and ``message`` (str), which become
+the row's status (``ok`` / ``failed``) and message. A job that raises gives a
+row with status ``error`` and the exception as its message. Jobs import their
+heavy modules inside the function, so that each worker process builds its
+own models.
+
+Built-in jobs:
+
+- ``simulate``: the scenario's stance (``walk.steps == 1``) or walk
+  (``steps > 1``) with its controller; metrics from the trajectory.
+- ``plan``: the trajectory optimisation of the scenario (a periodic step at
+  ``stance.speed_mps``); metrics from the plan.
+- ``compare``: controller comparison (needs ``afo_opt.metrics``).
+- ``statics``: cheap, closed form: PD gains (eq 16), the start posture in leg
+  coordinates (eq 3-4), and the actuator torques and leg-frame force (eq 5)
+  that hold it against gravity.
+- ``drop``: the leg released from its start state with only the passive
+  biarticular spring (eq 13, no actuation), integrated for
+  ``stance.max_duration_s`` by an adaptive Runge-Kutta method; its energy drift
+  checks the integration (the system is conservative).
+
+Until ``afo_opt.metrics`` exists, :func:`trajectory_metrics` computes a few
+metrics here (mean speed, RMS ``v_ly`` error, peak torques); the comparison's
+metrics function should replace it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+import numpy as np
+
+__all__ = ["JOBS", "JobUnavailable", "register_job", "get_job", "job_names", "trajectory_metrics"]
+
+JobFn = Callable[[Any], dict[str, Any]]
+
+JOBS: dict[str, JobFn] = {}
+
+
+class JobUnavailable(RuntimeError):
+    """A job whose library part does not exist in this installation."""
+
+
+def register_job(name: str) -> Callable[[JobFn], JobFn]:
+    """Decorator: register ``function(scenario) -> dict`` under ``name``."""
+
+    def deco(fn: JobFn) -> JobFn:
+        JOBS[name] = fn
+        return fn
+
+    return deco
+
+
+def get_job(name: str) -> JobFn:
+    """The job function of ``name`` (KeyError naming the known jobs otherwise)."""
+    try:
+        return JOBS[name]
+    except KeyError:
+        raise KeyError(f"unknown job {name!r} (known: {', '.join(job_names())})") from None
+
+
+def job_names() -> list[str]:
+    return sorted(JOBS)
+
+
+# ---------------------------------------------------------------------------
+# Cheap, closed-form and passive jobs (no controller, no planner).
+
+
+@register_job("statics")
+def statics_job(scenario: Any) -> dict[str, Any]:
+    """Gains and the static holding effort of the start posture."""
+    from .. import leg_coords as lc
+    from ..gains import pd_gains_from_pole
+    from ..model import LegModel
+
+    params = scenario.leg_params()
+    s = scenario.start
+    gains = pd_gains_from_pole(scenario.stance.omega_radps, params.m0_kg)
+    model = LegModel.from_params(params)
+    q = np.array([s.theta1_rad, s.theta2_rad])
+    T_grav = model.gravity_torques(q)  # joint torques (T1, T2) that balance gravity
+    tau1, tau12 = float(T_grav[0] - T_grav[1]), float(T_grav[1])  # eq 1-2 inverted
+    f_lx, f_ly = lc.leg_force_from_torques(s.theta2_rad, tau1, tau12, params.l_m)
+    return {
+        "Kp_Npm": gains.Kp_Npm,
+        "Kd_Nspm": gains.Kdy_Nspm,
+        "lm_m": lc.leg_length_m(s.theta2_rad, params.l_m),
+        "alpha_rad": lc.leg_angle_rad(s.theta1_rad, s.theta2_rad),
+        "hold_tau1_Nm": tau1,
+        "hold_tau12_Nm": tau12,
+        "hold_f_lx_N": float(f_lx),
+        "hold_f_ly_N": float(f_ly),
+        "total_mass_kg": params.total_mass_kg,
+    }
+
+
+def mechanical_energy_J(params: Any, K_fix: float, theta12_0: float, q: np.ndarray, v: np.ndarray, M: np.ndarray) -> float:
+    """Kinetic + gravitational + spring energy of the leg (spring of eq 13)."""
+    th1, th2 = q
+    th12 = th1 + th2
+    y_c1 = params.com1_frac * params.l1_m * math.sin(th1)
+    y_knee = params.l1_m * math.sin(th1)
+    y_c2 = y_knee + params.com2_frac * params.l2_m * math.sin(th12)
+    y_hip = y_knee + params.l2_m * math.sin(th12)
+    potential = params.g_mps2 * (params.m1_kg * y_c1 + params.m2_kg * y_c2 + params.m0_kg * y_hip)
+    return 0.5 * float(v @ M @ v) + potential + 0.5 * K_fix * (theta12_0 - th12) ** 2
+
+
+@register_job("drop")
+def drop_job(scenario: Any) -> dict[str, Any]:
+    """Passive release: spring torque only (eq 13), energy drift as the self-check."""
+    from scipy.integrate import solve_ivp
+
+    from ..model import LegModel
+
+    params = scenario.leg_params()
+    model = LegModel.from_params(params)
+    K = scenario.controller.K_fix_Nmprad
+    th0 = scenario.controller.theta12_0_rad
+    s = scenario.start
+    # dtheta2 = dtheta12 - dtheta1 (relative knee rate of the Pinocchio model).
+    x0 = np.array([s.theta1_rad, s.theta2_rad, s.dtheta1_radps, s.dtheta12_radps - s.dtheta1_radps])
+
+    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        tau12 = K * (th0 - (x[0] + x[1]))
+        return np.concatenate([x[2:], model.forward_dynamics(x[:2], x[2:], np.array([0.0, tau12]))])
+
+    T = scenario.stance.max_duration_s
+    sol = solve_ivp(rhs, (0.0, T), x0, method="RK45", rtol=1e-10, atol=1e-10)
+    if not sol.success:
+        return {"success": False, "message": f"integration failed: {sol.message}"}
+    xT = sol.y[:, -1]
+    E0 = mechanical_energy_J(params, K, th0, x0[:2], x0[2:], model.mass_matrix(x0[:2]))
+    ET = mechanical_energy_J(params, K, th0, xT[:2], xT[2:], model.mass_matrix(xT[:2]))
+    return {
+        "duration_s": T,
+        "n_rhs": int(sol.nfev),
+        "theta1_end_rad": float(xT[0]),
+        "theta2_end_rad": float(xT[1]),
+        "energy_start_J": E0,
+        "energy_drift_J": ET - E0,
+    }
+
+
+# ---------------------------------------------------------------------------
+# Library jobs: simulate, plan, compare.
+
+
+def trajectory_metrics(columns: dict[str, np.ndarray], speed_ref_mps: float) -> dict[str, float]:
+    """A few metrics of a trajectory's columns (stand-in for ``afo_opt.metrics``).
+
+    Mean forward hip speed, RMS tangential speed error against the reference,
+    peak actuator torques, and the actuator effort ``integral(tau1^2 + tau12^2) dt``.
+    """
+    t = np.asarray(columns["t_s"], dtype=float)
+    out: dict[str, float] = {"duration_s": float(t[-1] - t[0]) if t.size else 0.0}
+    if t.size >= 2 and t[-1] > t[0]:
+        hip_x = np.asarray(columns["hip_x_m"], dtype=float)
+        out["mean_speed_mps"] = float((hip_x[-1] - hip_x[0]) / (t[-1] - t[0]))
+        err = np.asarray(columns["v_ly_mps"], dtype=float) - speed_ref_mps
+        out["rms_v_ly_error_mps"] = float(math.sqrt(np.trapezoid(err**2, t) / (t[-1] - t[0])))
+        tau1 = np.asarray(columns["tau1_Nm"], dtype=float)
+        tau12 = np.asarray(columns["tau12_Nm"], dtype=float)
+        out["effort_Nm2s"] = float(np.trapezoid(tau1**2 + tau12**2, t))
+        out["peak_tau1_Nm"] = float(np.max(np.abs(tau1)))
+        out["peak_tau12_Nm"] = float(np.max(np.abs(tau12)))
+    return out

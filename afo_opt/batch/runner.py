@@ -1,0 +1,236 @@
+"""Run a study's cases in parallel: local worker processes or a Dask cluster.
+
+Local (default): a pool of ``workers`` processes started with the ``spawn``
+context (Pinocchio and CasADi objects do not survive ``fork`` reliably), so
+every worker imports the library afresh and builds its own models. Each case
+is independent: a case that raises, or even kills its worker process, is
+recorded as a row with status ``error`` and the run goes on (a dead pool is
+replaced). ``workers=0`` runs the cases in this process, one after the other.
+
+Dask: with ``scheduler="tcp://host:8786"`` (or the ``AFO_OPT_DASK_SCHEDULER``
+environment variable) the same cases are submitted to a Dask distributed
+cluster through a ``distributed.Client``; the workers need afo-opt installed
+(``pip install afo-opt[dask]``), see ``docs/batch.md``.
+
+Either way the parent process alone writes the report (:class:`ReportStore`),
+after each finished case, and only a bounded number of cases are in flight at
+once (``2 * workers`` locally), so a killed run loses at most those.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from .store import CaseResult, ReportStore
+from .sweep import Case, Study
+
+__all__ = ["ENV_SCHEDULER", "BatchError", "StudyRun", "run_case", "run_study", "default_workers"]
+
+#: Environment variable naming a Dask scheduler when --scheduler is not given.
+ENV_SCHEDULER = "AFO_OPT_DASK_SCHEDULER"
+
+Progress = Callable[[int, int, CaseResult | None], None]
+
+
+class BatchError(RuntimeError):
+    """The batch cannot run (bad option, unreachable scheduler); one line."""
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """What one call of :func:`run_study` did.
+
+    Attributes:
+        csv_path: The report.
+        n_cases: Cases in the study.
+        n_skipped: Cases already in the report (not rerun).
+        n_run: Cases run now.
+        counts: Rows per status (``ok``, ``failed``, ``error``) in the whole report.
+        elapsed_s: Wall time of this call.
+    """
+
+    csv_path: Path
+    n_cases: int
+    n_skipped: int
+    n_run: int
+    counts: dict[str, int]
+    elapsed_s: float
+
+    @property
+    def success(self) -> bool:
+        """Every case of the study is recorded with status ``ok``."""
+        return self.counts.get("ok", 0) == self.n_cases
+
+
+def _task(case: Case) -> dict[str, Any]:
+    return {"index": case.index, "key": case.key, "job": case.job, "data": case.data}
+
+
+def run_case(task: dict[str, Any]) -> CaseResult:
+    """Run one case (inside a worker): validate, run its job, time it; never raises."""
+    from ..problem_file import parse_problem
+    from .jobs import get_job
+
+    t0 = time.perf_counter()
+    index, key = int(task["index"]), str(task["key"])
+    try:
+        scenario = parse_problem(task["data"], f"case {index}")
+        out = dict(get_job(task["job"])(scenario))
+        success = bool(out.pop("success", True))
+        message = str(out.pop("message", ""))
+        for name, value in out.items():
+            if isinstance(value, (list, tuple, dict)) or (hasattr(value, "shape") and getattr(value, "shape", ()) != ()):
+                raise TypeError(f"metric {name!r} is not a scalar")
+        status = "ok" if success else "failed"
+        metrics = out
+    except Exception as exc:  # a failing case is a row, not the end of the study
+        status, message, metrics = "error", f"{type(exc).__name__}: {exc}", {}
+    return CaseResult(index, key, status, message, metrics, time.perf_counter() - t0)
+
+
+def default_workers() -> int:
+    return max(1, os.cpu_count() or 1)
+
+
+def _run_inline(tasks: list[dict[str, Any]]) -> Iterator[list[CaseResult]]:
+    for t in tasks:
+        yield [run_case(t)]
+
+
+def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseResult]]:
+    ctx = get_context("spawn")
+    pending = list(reversed(tasks))
+    window = 2 * workers
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    inflight: dict[Future, dict[str, Any]] = {}
+    try:
+        while pending or inflight:
+            while pending and len(inflight) < window:
+                t = pending.pop()
+                inflight[pool.submit(run_case, t)] = t
+            done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+            batch: list[CaseResult] = []
+            broken = False
+            for fut in done:
+                t = inflight.pop(fut)
+                try:
+                    batch.append(fut.result())
+                except BrokenProcessPool as exc:
+                    broken = True
+                    batch.append(CaseResult(t["index"], t["key"], "error", f"worker process died: {exc}"))
+                except Exception as exc:  # e.g. an unpicklable result
+                    batch.append(CaseResult(t["index"], t["key"], "error", f"{type(exc).__name__}: {exc}"))
+            if broken:
+                # Every case of a broken pool fails; resubmit the innocent ones to a new pool.
+                for fut, t in list(inflight.items()):
+                    pending.append(t)
+                inflight.clear()
+                pool.shutdown(wait=False, cancel_futures=True)
+                pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+            yield batch
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _run_dask(tasks: list[dict[str, Any]], scheduler: str, window: int | None) -> Iterator[list[CaseResult]]:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise BatchError("--scheduler needs Dask: pip install 'afo-opt[dask]'") from None
+    try:
+        client = Client(scheduler, timeout="10s", set_as_default=False)
+    except Exception as exc:
+        raise BatchError(f"cannot reach the Dask scheduler at {scheduler}: {type(exc).__name__}: {exc}") from None
+    try:
+        if window is None:
+            n_threads = sum(client.nthreads().values()) or 1
+            window = 2 * n_threads
+        pending = list(reversed(tasks))
+        keyed: dict[str, dict[str, Any]] = {}
+
+        def submit(t: dict[str, Any]):
+            # pure=False: a rerun must run again, not reuse a cached result.
+            fut = client.submit(run_case, t, key=f"afo-case-{t['key']}-{t['index']}", pure=False)
+            keyed[fut.key] = t
+            return fut
+
+        futures = as_completed([submit(pending.pop()) for _ in range(min(window, len(pending)))])
+        for fut in futures:
+            t = keyed.pop(fut.key)
+            try:
+                res = fut.result()
+            except Exception as exc:  # the worker died or lost the task
+                res = CaseResult(t["index"], t["key"], "error", f"dask: {type(exc).__name__}: {exc}")
+            fut.release()
+            if pending:
+                futures.add(submit(pending.pop()))
+            yield [res]
+    finally:
+        client.close()
+
+
+def run_study(
+    study: Study,
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Progress | None = None,
+    retry_failed: bool = False,
+) -> StudyRun:
+    """Run the cases of ``study`` not yet in ``out_dir/results.csv`` and record them.
+
+    Args:
+        study: Validated cases (:func:`afo_opt.batch.sweep.load_study`).
+        out_dir: The report's directory (created; an earlier report of the same
+            study is resumed, one of another study refused).
+        workers: Local worker processes (default: CPU count, at most the
+            number of cases to run); 0 runs in this process. With a scheduler,
+            the number of cases in flight is ``2 * workers`` (default twice the
+            cluster's threads).
+        scheduler: Address of a Dask scheduler (default ``$AFO_OPT_DASK_SCHEDULER``).
+        progress: Called as ``progress(done, total, result_or_None)`` at the start
+            and after each case.
+        retry_failed: Rerun the cases recorded as ``failed`` or ``error``.
+
+    Raises:
+        StoreError, BatchError: the report or the scheduler cannot be used.
+    """
+    t0 = time.perf_counter()
+    if workers is not None and workers < 0:
+        raise BatchError(f"--workers: must be >= 0, got {workers}")
+    scheduler = scheduler or os.environ.get(ENV_SCHEDULER) or None
+    total = len(study.cases)
+    with ReportStore(out_dir, study) as store:
+        skip = store.done_keys(retry_failed)
+        tasks = [_task(c) for c in study.cases if c.key not in skip]
+        n_skipped = total - len(tasks)
+        done = n_skipped
+        if progress:
+            progress(done, total, None)
+        if tasks:
+            if scheduler:
+                results = _run_dask(tasks, scheduler, None if workers is None else 2 * max(workers, 1))
+            else:
+                n = min(default_workers() if workers is None else workers, len(tasks))
+                results = _run_inline(tasks) if n == 0 else _run_local(tasks, n)
+            for batch in results:
+                for res in batch:
+                    store.add(res)
+                store.flush()  # after every finished case: a kill loses only those in flight
+                for res in batch:
+                    done += 1
+                    if progress:
+                        progress(done, total, res)
+        elif not store.csv_path.exists():
+            store.flush()
+        store.write_summary()
+        return StudyRun(store.csv_path, total, n_skipped, len(tasks), store.counts(), time.perf_counter() - t0)
