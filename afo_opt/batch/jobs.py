@@ -171,3 +171,94 @@ def trajectory_metrics(columns: dict[str, np.ndarray], speed_ref_mps: float) -> 
         out["peak_tau1_Nm"] = float(np.max(np.abs(tau1)))
         out["peak_tau12_Nm"] = float(np.max(np.abs(tau12)))
     return out
+
+
+def _controller_for(scenario: Any, model: Any, reference: Any) -> Any:
+    """The scenario's stance controller (the factory when it exists, else the paper's PD)."""
+    try:
+        from ..controllers.factory import make_controller
+    except ImportError:
+        make_controller = None
+    if make_controller is not None:
+        return make_controller(scenario.controller.kind, model, scenario, reference=reference)
+    if scenario.controller.kind != "pd":
+        raise JobUnavailable(f"controller {scenario.controller.kind!r} needs afo_opt.controllers.factory (not available)")
+    from ..controllers.pd import LegPDController
+
+    return LegPDController(model, reference, omega_radps=scenario.stance.omega_radps)
+
+
+def _actuation(kind: str) -> str:
+    return {"passive": "passive-spring", "qp-passive": "passive-spring", "cartesian": "joint"}.get(kind, "mono-bi")
+
+
+def _run_metrics(traj: Any, scenario: Any, params: Any) -> dict[str, Any]:
+    """Metrics of a trajectory by :func:`afo_opt.metrics.compute_metrics` (the one shared function)."""
+    from ..metrics import compute_metrics
+
+    m = compute_metrics(
+        traj.columns,
+        speed_ref_mps=scenario.stance.speed_mps,
+        lm_ref_m=params.lm_ref_m,
+        actuation=_actuation(scenario.controller.kind),
+        torque_limit_Nm=scenario.stance.torque_limit_Nm,
+        success=traj.success,
+        status=traj.status,
+        message=traj.message,
+        counters=traj.counters,
+    )
+    row = m.as_row()
+    row["run_status"] = row.pop("status")
+    return row
+
+
+@register_job("simulate")
+def simulate_job(scenario: Any) -> dict[str, Any]:
+    """The scenario's stance (``walk.steps == 1``) or walk, with its controller."""
+    from ..controllers.base import ConstantSpeedReference
+    from ..model import LegModel
+    from ..simulate import simulate_stance
+
+    params = scenario.leg_params()
+    model = LegModel.from_params(params)
+    s, st = scenario.start, scenario.stance
+    q0 = np.array([s.theta1_rad, s.theta2_rad])
+    v0 = np.array([s.dtheta1_radps, s.dtheta12_radps - s.dtheta1_radps])
+    reference = ConstantSpeedReference(params.lm_ref_m, st.speed_mps)
+    controller = _controller_for(scenario, model, reference)
+    if scenario.walk.steps > 1:
+        try:
+            from ..walking import simulate_walk
+        except ImportError:
+            raise JobUnavailable("walks (walk.steps > 1) need afo_opt.walking (not available)") from None
+        traj = simulate_walk(model, controller, scenario)  # type: ignore[call-arg]
+    else:
+        traj = simulate_stance(
+            model, controller, q0, v0, reference=reference, control_rate_Hz=st.control_rate_Hz,
+            max_duration_s=st.max_duration_s, torque_limit_Nm=st.torque_limit_Nm,
+        )  # fmt: skip
+    return _run_metrics(traj, scenario, params)
+
+
+@register_job("plan")
+def plan_job(scenario: Any) -> dict[str, Any]:
+    """A periodic step planned at ``stance.speed_mps`` (needs :mod:`afo_opt.planning`)."""
+    try:
+        from ..planning import plan_periodic_step
+    except ImportError:
+        raise JobUnavailable("the plan job needs afo_opt.planning.plan_periodic_step (not available)") from None
+    plan = plan_periodic_step(scenario.leg_params(), scenario.stance.speed_mps)
+    out = {k: v for k, v in plan.summary().items() if isinstance(v, (int, float, str, bool))}
+    out["success"] = bool(plan.success)
+    out.setdefault("message", getattr(plan, "message", ""))
+    return out
+
+
+@register_job("compare")
+def compare_job(scenario: Any) -> dict[str, Any]:
+    """Controller comparison (needs ``afo_opt.compare``)."""
+    try:
+        from ..compare import compare_scenario  # type: ignore[attr-defined]
+    except ImportError:
+        raise JobUnavailable("the compare job needs afo_opt.compare (not available yet)") from None
+    return dict(compare_scenario(scenario))
