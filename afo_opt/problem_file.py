@@ -32,7 +32,7 @@ Sections (all keys optional)::
     [controller]
     kind = "pd"                 # pd | passive | cartesian | qp | qp-passive
     K_fix_Nmprad = 550.0        # passive spring (eq 13-14)
-    theta12_0_rad = 2.0         # spring equilibrium (not in the paper)
+    theta12_0_rad = 1.7         # spring equilibrium (not in the paper)
 
     [walk]
     steps = 1
@@ -143,6 +143,12 @@ class StanceSection(_Section):
     control_rate_Hz: float = Field(1000.0, gt=0.0, le=1e6)
     torque_limit_Nm: float | None = Field(None, gt=0.0)
     max_duration_s: float = Field(3.0, gt=0.0)
+    # Simulator (afo_opt.simulate): RK4 steps per control period, kick-out leg angle
+    # (None = pi - alpha0, the mirror of touch-down), failure floor and collapse length.
+    substeps: int = Field(4, ge=1, le=1000)
+    kick_out_alpha_rad: float | None = None
+    floor_m: float = 0.0
+    min_leg_length_m: float | None = Field(None, gt=0.0)
 
     @field_validator("speed_mps")
     @classmethod
@@ -160,7 +166,14 @@ class ControllerSection(_Section):
 
     kind: ControllerKind = "pd"
     K_fix_Nmprad: float = Field(550.0, ge=0.0)
-    theta12_0_rad: float = 2.0
+    # Default from afo_opt.controllers.passive.DEFAULT_THETA12_0_RAD (why 1.7: see there).
+    theta12_0_rad: float = 1.7
+    # Passive guard of the variable gain (eq 15/E2): bounds on Kd (None = 4 x 2 M omega) and rule.
+    passive_Kd_min_Nspm: float = 0.0
+    passive_Kd_max_Nspm: float | None = Field(None, gt=0.0)
+    passive_guard: Literal["radial", "clamp"] = "radial"
+    # Cartesian PD: world-frame velocity reference, horizontal (conventional) or tangential.
+    cartesian_velocity_reference: Literal["horizontal", "tangential"] = "horizontal"
 
 
 class WalkSection(_Section):
@@ -169,6 +182,10 @@ class WalkSection(_Section):
     steps: int = Field(1, ge=1, le=1000)
     step_poles: tuple[float, float] = (0.0, 0.0)
     upper_body_com_m: float = Field(0.0, ge=0.0)
+    # Foot placement (eq 19/E5): fixed point of the stance law ("stance": dphi* = v_ref / lm_ref)
+    # or of the free pendulum ("pendulum", eq 18); nominal inter-leg angle phi_r (None = from the start posture).
+    fixed_point: Literal["stance", "pendulum"] = "stance"
+    step_angle_rad: float | None = Field(None, gt=0.0, lt=2.0)
 
     @field_validator("step_poles")
     @classmethod
