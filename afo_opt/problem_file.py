@@ -69,6 +69,7 @@ __all__ = [
     "StanceSection",
     "ControllerSection",
     "WalkSection",
+    "PlanSection",
     "PatientSection",
     "SweepSection",
     "Scenario",
@@ -311,6 +312,65 @@ class SweepSection(_Section):
         return lengths[0] if self.mode == "zip" else math.prod(lengths)
 
 
+class PlanSection(_Section):
+    """Trajectory design (``afo-opt plan``; see docs/planning.md and afo_opt.planning)."""
+
+    kind: Literal["periodic-step", "stance"] = "periodic-step"
+    intervals: int = Field(50, ge=2, le=2000)
+    transcription: Literal["hermite-simpson", "trapezoidal"] = "hermite-simpson"
+    solver: Literal["ipopt", "fatrop"] = "ipopt"
+    speed_mps: float | None = Field(None, gt=0.0, le=5.0)  # periodic step; None = [stance] speed_mps
+    step_time_s: float | None = Field(None, gt=0.0)  # periodic step: fixed cadence; None = free in bounds
+    step_time_bounds_s: tuple[float, float] = (0.35, 1.0)
+    duration_s: float | None = Field(None, gt=0.0)  # stance: fixed duration
+    duration_bounds_s: tuple[float, float] | None = None  # stance: free duration in bounds
+    end_theta1_rad: float | None = None  # stance end state (all four, or none: kick-out / free end)
+    end_theta2_rad: float | None = None
+    end_dtheta1_radps: float | None = None
+    end_dtheta12_radps: float | None = None
+    end_leg_angle_rad: float | None = None  # stance kick-out leg angle; None = pi - alpha_start
+    torque_limit_Nm: float = Field(300.0, gt=0.0)
+    w1: float = Field(1.0, ge=0.0)
+    w12: float = Field(1.0, ge=0.0)
+    w_work: float = Field(0.0, ge=0.0)
+    w_rate: float = Field(0.0, ge=0.0)
+    knee_min_rad: float = 0.1
+    knee_max_rad: float = 2.8
+    leg_length_constraint: bool = True
+    lm_min_m: float = 0.3
+    lm_max_m: float = 0.8
+    unilateral: bool = True
+    friction_cone: bool = True
+    friction_mu: float = Field(1.0, gt=0.0)
+    hip_floor_constraint: bool = True
+    hip_min_y_m: float = 0.2
+    passive: bool = False  # tau12 = K_fix (theta12_0 - theta12), values from [controller]
+    optimize_spring: bool = False  # co-design K_fix and theta12_0 within the bounds below
+    K_min_Nmprad: float = Field(0.0, ge=0.0)
+    K_max_Nmprad: float = Field(3000.0, gt=0.0)
+    theta12_0_min_rad: float = 0.0
+    theta12_0_max_rad: float = 4.0
+    tol: float = Field(1e-8, gt=0.0)
+    max_iter: int = Field(500, ge=1)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "PlanSection":
+        for lo, hi in (("knee_min_rad", "knee_max_rad"), ("lm_min_m", "lm_max_m"), ("K_min_Nmprad", "K_max_Nmprad"),
+                       ("theta12_0_min_rad", "theta12_0_max_rad")):  # fmt: skip
+            if not getattr(self, lo) < getattr(self, hi):
+                raise ValueError(f"{lo}: must be below {hi}, got {getattr(self, lo)!r} >= {getattr(self, hi)!r}")
+        for name in ("step_time_bounds_s", "duration_bounds_s"):
+            b = getattr(self, name)
+            if b is not None and not 0.0 < b[0] <= b[1]:
+                raise ValueError(f"{name}: must satisfy 0 < lower <= upper, got {list(b)}")
+        ends = [self.end_theta1_rad, self.end_theta2_rad, self.end_dtheta1_radps, self.end_dtheta12_radps]
+        if any(e is not None for e in ends) and any(e is None for e in ends):
+            raise ValueError("end_theta1_rad: give all four end_* state keys or none")
+        if self.duration_s is not None and self.duration_bounds_s is not None:
+            raise ValueError("duration_s: give duration_s (fixed) or duration_bounds_s (free), not both")
+        return self
+
+
 class Scenario(_Section):
     """One validated scenario; the library objects come from its ``to_*`` helpers."""
 
@@ -321,6 +381,7 @@ class Scenario(_Section):
     stance: StanceSection = StanceSection()
     controller: ControllerSection = ControllerSection()
     walk: WalkSection = WalkSection()
+    plan: PlanSection = PlanSection()
     patient: PatientSection | None = None
     sweep: SweepSection | None = None
 
@@ -355,6 +416,7 @@ _SWEEPABLE: dict[str, type[BaseModel]] = {
     "stance": StanceSection,
     "controller": ControllerSection,
     "walk": WalkSection,
+    "plan": PlanSection,
     "patient": PatientSection,
 }
 
