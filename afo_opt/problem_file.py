@@ -250,7 +250,7 @@ def _sweep_range_values(key: str, spec: dict[str, Any]) -> tuple[float, ...]:
         step = (stop - start) / (n - 1) if n > 1 else 0.0
     if n > 100_000:
         raise ValueError(f"{key}: range has {n} values (limit 100000)")
-    # 12 significant digits hide the binary noise of start + i*step (0.6 + 7*0.1).
+    # 12 significant digits hide the binary noise of start + i*step (0.6 + 6*0.1).
     return tuple(float(f"{start + i * step:.12g}") for i in range(n))
 
 

@@ -61,7 +61,7 @@ def batch(
     console.print(
         f"{run.csv_path}: {run.n_cases} cases ({run.n_skipped} already done, {run.n_run} run): "
         f"{c.get('ok', 0)} ok, {c.get('failed', 0)} failed, {c.get('error', 0)} error",
-        markup=False, highlight=False,
+        markup=False, highlight=False, soft_wrap=True,
     )  # fmt: skip
     if not run.success:
         fail(f"{c.get('failed', 0) + c.get('error', 0)} case(s) did not succeed; see status and message in {run.csv_path}",
