@@ -28,6 +28,12 @@ Every failure leaves ``success=False`` and a one-line ``message``. Nothing is
 printed; pass ``progress`` (a callable of the elapsed simulated time) to
 follow a long run.
 
+Passive elements: a controller with a method ``passive_torque_Nm(q, v)``
+(e.g. the biarticular spring) has that part of its command re-evaluated at
+every integrator stage, as a physical spring acts continuously; its
+``command`` still returns the total torque at the sample instant, and only the
+rest (the motor part) is held over the control period.
+
 Controller counters: the simulator reads ``controller.stats()`` at the end of
 each stance and of the run; controllers should count over their lifetime
 (``reset`` does not clear the counters), so the run's last read is the total.
@@ -171,11 +177,19 @@ def _effort(c: dict[str, np.ndarray]) -> float:
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
 
 
-def rk4_step(model: LegModel, x: np.ndarray, tau: np.ndarray, h: float) -> np.ndarray:
-    """One classical RK4 step of length ``h`` (s) of ``x = (q, v)`` under held actuator torques."""
+def rk4_step(
+    model: LegModel, x: np.ndarray, tau: np.ndarray, h: float,
+    passive: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+) -> np.ndarray:
+    """One classical RK4 step of length ``h`` (s) of ``x = (q, v)`` under held actuator torques.
+
+    ``passive(q, v)``, when given, is a state-dependent torque (a spring) added
+    to ``tau`` at every stage, i.e. evaluated continuously rather than held.
+    """
 
     def f(xx: np.ndarray) -> np.ndarray:
-        return np.concatenate((xx[2:], model.forward_dynamics(xx[:2], xx[2:], tau)))
+        t = tau if passive is None else tau + passive(xx[:2], xx[2:])
+        return np.concatenate((xx[2:], model.forward_dynamics(xx[:2], xx[2:], t)))
 
     k1 = f(x)
     k2 = f(x + 0.5 * h * k1)
@@ -270,6 +284,8 @@ def integrate_stance(
     h = dt / int(substeps)
     n_ticks = int(math.ceil(max_duration_s * control_rate_Hz - 1e-9))
     limited = getattr(controller, "limited_actuators", (True, True))
+    passive_fn = getattr(controller, "passive_torque_Nm", None)
+    passive = None if passive_fn is None else (lambda qq, vv: np.asarray(passive_fn(qq, vv), dtype=float))
     fmt = {"alpha_end": alpha_end, "lm_min": lm_min, "floor_m": floor_m}
 
     x = np.concatenate((q0, v0))
@@ -300,6 +316,8 @@ def integrate_stance(
         t1, _, s1 = saturate(tau_raw[0], 0.0, lim1)
         _, t12, s12 = saturate(0.0, tau_raw[1], lim12)
         tau = np.array([t1, t12])
+        # A passive element (spring) acts continuously: hold only the active part of the command.
+        tau_active = tau if passive is None else tau - passive(q, v)
         sat = bool(s1 or s12 or cmd.saturated)
         run.ticks += 1
         run.saturations += int(sat)
@@ -312,7 +330,7 @@ def integrate_stance(
         tau_last = tau
         stop = None
         for j in range(int(substeps)):
-            x_new = rk4_step(model, x, tau, h)
+            x_new = rk4_step(model, x, tau_active, h, passive)
             run.rhs_evaluations += 4
             if not np.all(np.isfinite(x_new)):
                 t_fail = t_local + j * h
@@ -323,7 +341,7 @@ def integrate_stance(
             if crossed:
                 best = None
                 for name in crossed:
-                    hs, xs = _locate(model, x, tau, h, name, l, alpha_end, lm_min, floor_m)
+                    hs, xs = _locate(model, x, tau_active, h, name, l, alpha_end, lm_min, floor_m, passive)
                     run.rhs_evaluations += 4 * 60
                     if best is None or hs < best[0]:
                         best = (hs, xs, name)
@@ -339,7 +357,7 @@ def integrate_stance(
                 run.t_s.append(t0_s + t_end)
                 run.q.append(x_end[:2].copy())
                 run.v.append(x_end[2:].copy())
-                run.tau.append(tau_last)
+                run.tau.append(tau_last if passive is None else tau_active + passive(x_end[:2], x_end[2:]))
                 run.saturated.append(run.saturated[-1])
                 run.info.append(run.info[-1])
             break
@@ -352,7 +370,7 @@ def integrate_stance(
         run.t_s.append(t0_s + t_end)
         run.q.append(x[:2].copy())
         run.v.append(x[2:].copy())
-        run.tau.append(tau_last)
+        run.tau.append(tau_last if passive is None or not run.tau else tau_active + passive(x[:2], x[2:]))
         run.saturated.append(run.saturated[-1] if run.saturated else False)
         run.info.append(run.info[-1] if run.info else {})
     return run
@@ -364,16 +382,16 @@ def _is_number(x: Any) -> bool:
 
 def _locate(
     model: LegModel, x: np.ndarray, tau: np.ndarray, h: float, name: str, l: float, alpha_end: float, lm_min: float,
-    floor_m: float,
+    floor_m: float, passive: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> tuple[float, np.ndarray]:
     """Bisect the substep length at which event ``name`` first reaches zero (same RK4, same torque)."""
     lo, hi = 0.0, h
-    x_hi = rk4_step(model, x, tau, h)
+    x_hi = rk4_step(model, x, tau, h, passive)
     for _ in range(60):
         if hi - lo <= EVENT_TOL_S:
             break
         mid = 0.5 * (lo + hi)
-        xm = rk4_step(model, x, tau, mid)
+        xm = rk4_step(model, x, tau, mid, passive)
         if _event_values(xm, l, alpha_end, lm_min, floor_m)[name] <= 0.0:
             hi, x_hi = mid, xm
         else:

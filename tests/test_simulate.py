@@ -126,3 +126,40 @@ def test_write_round_trips(tmp_path, paper_run):
     summary = json.loads(json_path.read_text())
     assert summary["success"] is True and summary["status"] == "kicked_out"
     assert summary["metrics"]["max_abs_lm_error_m"] < 0.03
+
+
+class _Spring:
+    """A pure biarticular spring, declared passive so the simulator applies it continuously."""
+
+    name = "spring"
+    limited_actuators = (True, False)
+
+    def __init__(self, K=550.0, th0=1.7):
+        self.K, self.th0 = K, th0
+
+    def passive_torque_Nm(self, q, v):
+        return 0.0, self.K * (self.th0 - (q[0] + q[1]))
+
+    def reset(self, q, v):
+        pass
+
+    def command(self, t_s, q, v):
+        return Command(*self.passive_torque_Nm(q, v))
+
+    def stats(self):
+        return {}
+
+
+def test_passive_spring_is_applied_continuously_energy_conserved(paper_model):
+    """Spring energy + mechanical energy is constant only if the spring is not sampled-and-held."""
+    m, spring = paper_model, _Spring(K=550.0, th0=1.7)
+    tr = simulate_stance(m, spring, [1.5, 1.0], [0.0, 0.0], max_duration_s=0.3, min_leg_length_m=0.05, floor_m=-1.0)
+    c = tr.columns
+    e = []
+    for k in range(0, len(c["t_s"]), 7):
+        q = np.array([c["theta1_rad"][k], c["theta2_rad"][k]])
+        v = np.array([c["dtheta1_radps"][k], c["dtheta12_radps"][k] - c["dtheta1_radps"][k]])
+        e.append(pin.computeKineticEnergy(m.model, m.data, q, v) + pin.computePotentialEnergy(m.model, m.data, q)
+                 + 0.5 * 550.0 * (1.7 - q[0] - q[1]) ** 2)  # fmt: skip
+    assert np.ptp(e) < 1e-6 * abs(e[0])
+    assert np.all(c["tau12_Nm"] == 550.0 * (1.7 - c["theta12_rad"]))
