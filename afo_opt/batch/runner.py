@@ -162,7 +162,7 @@ def _run_dask(tasks: list[dict[str, Any]], scheduler: str, window: int | None) -
             keyed[fut.key] = t
             return fut
 
-        futures = as_completed([submit(pending.pop()) for _ in range(min(window, len(pending)))])
+        futures = as_completed([submit(pending.pop()) for _ in range(min(window, len(pending)))], loop=client.loop)
         for fut in futures:
             t = keyed.pop(fut.key)
             try:

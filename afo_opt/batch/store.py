@@ -108,7 +108,11 @@ class ReportStore:
             fh.close()
             raise StoreError(f"{self.out_dir}: another afo-opt batch is writing this directory") from None
         self._lock_fh = fh
-        self.load()
+        try:
+            self.load()
+        except BaseException:
+            self.__exit__()
+            raise
         return self
 
     def __exit__(self, *exc: Any) -> None:
