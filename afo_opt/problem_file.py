@@ -321,7 +321,7 @@ class PlanSection(_Section):
     solver: Literal["ipopt", "fatrop"] = "ipopt"
     speed_mps: float | None = Field(None, gt=0.0, le=5.0)  # periodic step; None = [stance] speed_mps
     step_time_s: float | None = Field(None, gt=0.0)  # periodic step: fixed cadence; None = free in bounds
-    step_time_bounds_s: tuple[float, float] = (0.35, 1.0)
+    step_time_bounds_s: tuple[float, float] = (0.5, 1.0)
     duration_s: float | None = Field(None, gt=0.0)  # stance: fixed duration
     duration_bounds_s: tuple[float, float] | None = None  # stance: free duration in bounds
     end_theta1_rad: float | None = None  # stance end state (all four, or none: kick-out / free end)
