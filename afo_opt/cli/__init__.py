@@ -9,6 +9,7 @@ from ._app import CLIError, app
 # Each command module registers itself on `app` when imported.
 from . import info  # noqa: F401,E402
 from . import batch  # noqa: F401,E402
+from . import plan  # noqa: F401,E402
 
 __all__ = ["app", "main"]
 

@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +87,14 @@ def plot_plan(plan: Plan, path: str | Path, dense_dt_s: float = 0.002) -> Path:
         title += f", K = {plan.spring['K_fix_Nmprad']:.0f} N m/rad, th12_0 = {plan.spring['theta12_0_rad']:.3f}"
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    # Atomic: a same-directory temporary file renamed over the target.
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return path
