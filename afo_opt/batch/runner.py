@@ -140,15 +140,20 @@ def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseR
         pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _run_dask(tasks: list[dict[str, Any]], scheduler: str, window: int | None) -> Iterator[list[CaseResult]]:
+def _connect(scheduler: str) -> Any:
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise BatchError("--scheduler needs Dask: pip install 'afo-opt[dask]'") from None
     try:
-        client = Client(scheduler, timeout="10s", set_as_default=False)
+        return Client(scheduler, timeout="10s", set_as_default=False)
     except Exception as exc:
         raise BatchError(f"cannot reach the Dask scheduler at {scheduler}: {type(exc).__name__}: {exc}") from None
+
+
+def _run_dask(tasks: list[dict[str, Any]], client: Any, window: int | None) -> Iterator[list[CaseResult]]:
+    from distributed import as_completed
+
     try:
         if window is None:
             n_threads = sum(client.nthreads().values()) or 1
@@ -214,11 +219,12 @@ def run_study(
         tasks = [_task(c) for c in study.cases if c.key not in skip]
         n_skipped = total - len(tasks)
         done = n_skipped
+        client = _connect(scheduler) if tasks and scheduler else None
         if progress:
             progress(done, total, None)
         if tasks:
-            if scheduler:
-                results = _run_dask(tasks, scheduler, None if workers is None else 2 * max(workers, 1))
+            if client is not None:
+                results = _run_dask(tasks, client, None if workers is None else 2 * max(workers, 1))
             else:
                 n = min(default_workers() if workers is None else workers, len(tasks))
                 results = _run_inline(tasks) if n == 0 else _run_local(tasks, n)

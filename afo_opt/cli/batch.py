@@ -46,17 +46,24 @@ def batch(
     )  # fmt: skip
     task_id = bar.add_task(f"{study.name} ({study.job})", total=len(study.cases), last="")
 
+    started = []
+
     def on_progress(done: int, total: int, result) -> None:
+        if not started:  # only once the report and the scheduler are usable
+            bar.start()
+            started.append(True)
         last = "" if result is None else f"case {result.index}: {result.status}"
         bar.update(task_id, completed=done, last=last)
 
     try:
-        with bar:
-            run = run_study(
-                study, out, workers=workers, scheduler=scheduler, progress=on_progress, retry_failed=retry_failed
-            )
+        run = run_study(
+            study, out, workers=workers, scheduler=scheduler, progress=on_progress, retry_failed=retry_failed
+        )
     except (StoreError, BatchError) as exc:
         fail(str(exc), EXIT_BAD_INPUT)
+    finally:
+        if started:
+            bar.stop()
     c = run.counts
     console.print(
         f"{run.csv_path}: {run.n_cases} cases ({run.n_skipped} already done, {run.n_run} run): "
