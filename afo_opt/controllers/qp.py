@@ -50,21 +50,24 @@ __all__ = ["QPController", "QPSolverError", "OSQP_SETTINGS", "qpsolvers_options"
 
 FallbackMode = Literal["pd", "hold"]
 
-#: OSQP settings of the in-place solver. The ADMM tolerance only has to find
-#: the active set: polishing then solves the reduced KKT system, which makes
-#: the solution exact to ~1e-12 (checked against daqp in the tests).
+#: OSQP settings of the in-place solver: tight tolerances (torques agree with
+#: an exact active-set solve to ~1e-8 relative, see the tests), polishing, and
+#: an iteration cap so that a stalled tick costs at most about a millisecond
+#: and falls back (counted) instead of stalling the loop.
 OSQP_SETTINGS = dict(
-    eps_abs=1e-7,
-    eps_rel=1e-7,
+    eps_abs=1e-8,
+    eps_rel=1e-8,
     polishing=True,
     polish_refine_iter=5,
     warm_starting=True,
     verbose=False,
-    max_iter=20000,
+    max_iter=4000,
     check_termination=5,
+    adaptive_rho_interval=25,  # fixed (0 = chosen from the setup time, which is not reproducible)
 )
 
 _OSQP_INFTY = 1e30
+
 
 
 class QPSolverError(RuntimeError):
@@ -81,7 +84,7 @@ def available_qp_solvers() -> list[str]:
 def qpsolvers_options(name: str) -> dict[str, float]:
     """Tolerances passed to a qpsolvers back-end so that it is as exact as the in-place OSQP."""
     return {
-        "osqp": dict(eps_abs=1e-7, eps_rel=1e-7, polish=True, polish_refine_iter=5, max_iter=20000, verbose=False),
+        "osqp": dict(eps_abs=1e-8, eps_rel=1e-8, polishing=True, polish_refine_iter=5, max_iter=4000, verbose=False),
         "proxqp": dict(eps_abs=1e-10, eps_rel=0.0),
         "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10),
     }.get(name, {})
@@ -263,15 +266,20 @@ class _OSQPInPlace:
         import osqp
 
         self.qp = qp
+        self._l = np.empty(N_ROW)
+        self._u = np.empty(N_ROW)
+        self._clip_bounds()
         self.solver = osqp.OSQP()
-        self.solver.setup(qp.P_csc(), qp.qv.copy(), qp.A_csc(), qp.l.copy(), qp.u.copy(), **OSQP_SETTINGS)
+        self.solver.setup(qp.P_csc(), qp.qv.copy(), qp.A_csc(), self._l.copy(), self._u.copy(), **OSQP_SETTINGS)
         self.rho0 = OSQP_SETTINGS.get("rho", 0.1)
         self.SOLVED = osqp.SolverStatus.OSQP_SOLVED
         raw = getattr(self.solver, "_solver", None)
         needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
         self.raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
-        self._l = np.empty(N_ROW)
-        self._u = np.empty(N_ROW)
+
+    def _clip_bounds(self) -> None:
+        np.maximum(self.qp.l, -_OSQP_INFTY, out=self._l)
+        np.minimum(self.qp.u, _OSQP_INFTY, out=self._u)
 
     def reset(self) -> None:
         # Same start every stance, so that runs are reproducible whatever came before.
@@ -279,18 +287,18 @@ class _OSQPInPlace:
 
     def solve(self, out: np.ndarray) -> tuple[bool, str, int, bool, float | None]:
         qp = self.qp
-        np.maximum(qp.l, -_OSQP_INFTY, out=self._l)
-        np.minimum(qp.u, _OSQP_INFTY, out=self._u)
+        self._clip_bounds()
+        Px, Ax = qp.Px(), qp.Ax()
         try:
             if self.raw is not None:
                 raw = self.raw
                 raw.update_data_vec(q=qp.qv, l=self._l, u=self._u)
-                raw.update_data_mat(P_x=qp.Px(), P_i=None, A_x=qp.Ax(), A_i=None)
+                raw.update_data_mat(P_x=Px, P_i=None, A_x=Ax, A_i=None)
                 raw.solve()
                 info = raw.info
                 x = raw.solution.x
             else:  # pragma: no cover - other osqp wrappers
-                self.solver.update(Px=qp.Px(), Ax=qp.Ax(), q=qp.qv, l=self._l, u=self._u)
+                self.solver.update(Px=Px, Ax=Ax, q=qp.qv, l=self._l, u=self._u)
                 res = self.solver.solve(raise_error=False)
                 info, x = res.info, res.x
         except (ValueError, RuntimeError) as exc:  # OSQP rejects the data (e.g. l > u)
