@@ -290,7 +290,7 @@ class _Builder:
                 "ipopt.max_iter": opts.max_iter,
                 "ipopt.print_level": 5 if opts.verbose else 0,
                 "ipopt.sb": "yes",
-                "ipopt.honor_original_bounds": "yes",
+                "ipopt.bound_relax_factor": 0.0,
                 "ipopt.mu_strategy": "adaptive",
                 "print_time": bool(opts.verbose),
             }
