@@ -34,6 +34,14 @@ Sections (all keys optional)::
     K_fix_Nmprad = 550.0        # passive spring (eq 13-14)
     theta12_0_rad = 1.7         # spring equilibrium (not in the paper)
 
+    [qp]                        # qp / qp-passive controllers (docs/qp.md)
+    w_lx_s4pm2 = 1.0            # weights of the leg-acceleration errors
+    w_ly_s4pm2 = 1.0
+    torque_reg = 1e-8           # |tau|^2 weight
+    mu = 1.0                    # friction cone (inf: none); unilateral = true
+    reference_mode = "leg-accel"  # leg-accel | paper-force
+    solver = "osqp"             # osqp (in place) | daqp | proxqp | quadprog | clarabel
+
     [walk]
     steps = 1
     step_poles = [0.0, 0.0]     # step-to-step closed-loop poles (eq 20)
@@ -70,6 +78,7 @@ __all__ = [
     "ControllerSection",
     "WalkSection",
     "PlanSection",
+    "QPSection",
     "PatientSection",
     "SweepSection",
     "Scenario",
@@ -371,6 +380,34 @@ class PlanSection(_Section):
         return self
 
 
+class QPSection(_Section):
+    """The ``qp`` / ``qp-passive`` controllers (afo_opt.controllers.qp; docs/qp.md).
+
+    Weights: ``w_lx_s4pm2``, ``w_ly_s4pm2`` on the squared radial and tangential
+    leg-acceleration errors (s^4/m^2), ``torque_reg`` on ``|tau|^2`` (1/(N m)^2,
+    tiny: it only breaks ties). ``mu`` is the foot's friction coefficient
+    (``inf`` = no friction cone), ``unilateral`` keeps the ankle's normal
+    force >= 0. The torque limit is ``[stance] torque_limit_Nm``.
+    """
+
+    w_lx_s4pm2: float = Field(1.0, gt=0.0)
+    w_ly_s4pm2: float = Field(1.0, gt=0.0)
+    torque_reg: float = Field(1e-8, ge=0.0)
+    mu: float = Field(1.0, ge=0.0)
+    unilateral: bool = True
+    torque_rate_limit_Nmps: float | None = Field(None, gt=0.0)
+    reference_mode: Literal["leg-accel", "paper-force"] = "leg-accel"
+    solver: str = "osqp"
+    fallback: Literal["pd", "hold"] = "pd"
+
+    @field_validator("w_lx_s4pm2", "w_ly_s4pm2", "torque_reg")
+    @classmethod
+    def _finite_weight(cls, v: float) -> float:
+        if not math.isfinite(v):
+            raise ValueError(f"must be finite, got {v!r}")
+        return v
+
+
 class Scenario(_Section):
     """One validated scenario; the library objects come from its ``to_*`` helpers."""
 
@@ -382,6 +419,7 @@ class Scenario(_Section):
     controller: ControllerSection = ControllerSection()
     walk: WalkSection = WalkSection()
     plan: PlanSection = PlanSection()
+    qp: QPSection = QPSection()
     patient: PatientSection | None = None
     sweep: SweepSection | None = None
 
