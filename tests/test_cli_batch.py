@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import psutil
 import pytest
 
 CMD = [sys.executable, "-c", "from afo_opt.cli import main; main()"]
@@ -139,8 +140,11 @@ def test_kill_9_loses_only_cases_in_flight_and_rerun_completes_identically(tmp_p
             if p.exists() and len(rows_of(p)) >= 3:  # header and at least two finished cases
                 break
             time.sleep(0.02)
+        children = psutil.Process(proc.pid).children(recursive=True)
         os.kill(proc.pid, signal.SIGKILL)  # the CLI process only, as a crash would
         proc.wait(timeout=30)
+        _, alive = psutil.wait_procs(children, timeout=15)
+        assert not alive, "worker processes outlive a killed parent"
     finally:
         try:
             os.killpg(proc.pid, signal.SIGKILL)  # the orphaned workers of the process we started

@@ -100,6 +100,18 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+def _exit_with_parent(parent_pid: int) -> None:
+    """Worker initializer: leave when the parent dies (even by ``kill -9``), not linger as an orphan."""
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="afo-parent-watch", daemon=True).start()
+
+
 def _run_inline(tasks: list[dict[str, Any]]) -> Iterator[list[CaseResult]]:
     for t in tasks:
         yield [run_case(t)]
@@ -109,7 +121,12 @@ def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseR
     ctx = get_context("spawn")
     pending = list(reversed(tasks))
     window = 2 * workers
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    def new_pool() -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(
+            max_workers=workers, mp_context=ctx, initializer=_exit_with_parent, initargs=(os.getpid(),)
+        )
+
+    pool = new_pool()
     inflight: dict[Future, dict[str, Any]] = {}
     try:
         while pending or inflight:
@@ -134,7 +151,7 @@ def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseR
                     pending.append(t)
                 inflight.clear()
                 pool.shutdown(wait=False, cancel_futures=True)
-                pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+                pool = new_pool()
             yield batch
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
