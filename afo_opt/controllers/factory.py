@@ -54,11 +54,19 @@ def _cartesian(model: LegModel, scenario, reference: Reference) -> Controller:
     )
 
 
+def _qp(model: LegModel, scenario, reference: Reference, passive: bool = False) -> Controller:
+    from .qp import controller_from_scenario
+
+    return controller_from_scenario(model, scenario, reference, passive=passive)
+
+
 #: kind -> builder(model, scenario, reference). Add an entry to add a controller.
 REGISTRY: dict[str, Callable[[LegModel, object, Reference], Controller]] = {
     "pd": _pd,
     "passive": _passive,
     "cartesian": _cartesian,
+    "qp": _qp,
+    "qp-passive": lambda model, scenario, reference: _qp(model, scenario, reference, passive=True),
 }
 
 

@@ -46,7 +46,10 @@ from ..model import LegModel
 from .base import Command, Reference
 from .qp_problem import N_ROW, N_VAR, ReferenceMode, TickQP
 
-__all__ = ["QPController", "QPSolverError", "OSQP_SETTINGS", "qpsolvers_options", "available_qp_solvers"]
+__all__ = [
+    "QPController", "QPSolverError", "OSQP_SETTINGS", "qpsolvers_options", "available_qp_solvers",
+    "controller_from_scenario",
+]
 
 FallbackMode = Literal["pd", "hold"]
 
@@ -342,3 +345,23 @@ class _QPSolversPerCall:
         if ok:
             out[:] = sol.x
         return ok, "solved" if ok else f"{self.name}_failed", 0, True, None
+
+
+def controller_from_scenario(model: LegModel, scenario, reference: Reference, *, passive: bool = False) -> QPController:
+    """The ``qp`` (or ``qp-passive``) controller of a :class:`~afo_opt.problem_file.Scenario`.
+
+    Reads ``[qp]`` (weights, ``mu``, rate limit, reference mode, solver, fallback),
+    ``[stance]`` (``omega_radps``, ``torque_limit_Nm``) and, for ``qp-passive``,
+    ``[controller]`` (``K_fix_Nmprad``, ``theta12_0_rad``).
+    """
+    from ..problem_file import QPSection
+
+    s = getattr(scenario, "qp", None) or QPSection()
+    mu = None if math.isinf(s.mu) else s.mu
+    spring = (scenario.controller.K_fix_Nmprad, scenario.controller.theta12_0_rad) if passive else None
+    return QPController(
+        model, reference, omega_radps=scenario.stance.omega_radps, torque_limit_Nm=scenario.stance.torque_limit_Nm,
+        torque_rate_limit_Nmps=s.torque_rate_limit_Nmps, mu=mu, unilateral=s.unilateral, w_lx=s.w_lx_s4pm2,
+        w_ly=s.w_ly_s4pm2, torque_reg=s.torque_reg, passive=spring, solver=s.solver,
+        reference_mode=s.reference_mode, fallback=s.fallback,
+    )  # fmt: skip
