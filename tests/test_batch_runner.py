@@ -135,3 +135,24 @@ def test_dask_local_cluster_gives_the_same_report(reference_run, tmp_path):
         )  # fmt: skip
     assert run.n_run == 4 and seen == [0, 1, 2, 3, 4]
     assert without_wall_time((tmp_path / "results.csv").read_text()) == without_wall_time(text)
+
+
+def test_plan_job_periodic_step_is_consistent(tmp_path):
+    st = expand_cases({"sweep": {"stance.speed_mps": [0.8, 1.2]}}, "s.toml", job="plan")
+    run = run_study(st, tmp_path, workers=0)
+    assert run.success
+    rows = list(csv.DictReader(open(tmp_path / "results.csv")))
+    for row, v in zip(rows, (0.8, 1.2)):
+        # A periodic step at mean speed v covers v * T between foot contacts.
+        assert float(row["step_length_m"]) == pytest.approx(v * float(row["duration_s"]), rel=1e-9)
+        assert float(row["max_defect"]) < 1e-8
+        assert float(row["objective"]) > 0 and "solve_time_s" not in row  # timings stay out of the columns
+    assert float(rows[1]["objective"]) > float(rows[0]["objective"])  # faster costs more effort
+
+
+def test_simulate_job_walks_with_the_walking_module():
+    one = get_job("simulate")(parse_problem({"stance": {"torque_limit_Nm": 300.0}}))
+    walk = get_job("simulate")(parse_problem({"walk": {"steps": 3}, "stance": {"torque_limit_Nm": 300.0}}))
+    assert walk["success"] and walk["run_status"] == "completed" and walk["steps"] == 3
+    assert walk["duration_s"] > 2.5 * one["duration_s"]  # three stances, each about as long as the first
+    assert 0.7 < walk["mean_speed_mps"] < 1.1  # the hip keeps moving forward near v_ly_ref = 1 m/s

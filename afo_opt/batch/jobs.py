@@ -231,7 +231,7 @@ def simulate_job(scenario: Any) -> dict[str, Any]:
             from ..walking import simulate_walk
         except ImportError:
             raise JobUnavailable("walks (walk.steps > 1) need afo_opt.walking (not available)") from None
-        traj = simulate_walk(model, controller, scenario)  # type: ignore[call-arg]
+        traj = simulate_walk(model, controller, scenario, q0=q0, v0=v0, reference=reference)
     else:
         traj = simulate_stance(
             model, controller, q0, v0, reference=reference, control_rate_Hz=st.control_rate_Hz,
@@ -242,15 +242,26 @@ def simulate_job(scenario: Any) -> dict[str, Any]:
 
 @register_job("plan")
 def plan_job(scenario: Any) -> dict[str, Any]:
-    """A periodic step planned at ``stance.speed_mps`` (needs :mod:`afo_opt.planning`)."""
-    try:
-        from ..planning import plan_periodic_step
-    except ImportError:
-        raise JobUnavailable("the plan job needs afo_opt.planning.plan_periodic_step (not available)") from None
-    plan = plan_periodic_step(scenario.leg_params(), scenario.stance.speed_mps)
-    out = {k: v for k, v in plan.summary().items() if isinstance(v, (int, float, str, bool))}
-    out["success"] = bool(plan.success)
-    out.setdefault("message", getattr(plan, "message", ""))
+    """The scenario's ``[plan]`` problem (periodic step at ``stance.speed_mps`` by default)."""
+    from ..planning.scenario import plan_from_scenario
+
+    plan = plan_from_scenario(scenario)
+    out: dict[str, Any] = {
+        "success": bool(plan.success),
+        "message": f"{plan.kind}: {plan.status}",
+        "solver_status": plan.status,
+        "iterations": int(plan.iterations),
+        "objective": float(plan.objective),
+        "max_defect": float(plan.max_defect),
+        "duration_s": plan.duration_s,
+        "step_length_m": plan.step_length_m,
+    }
+    # solve_time_s / build_time_s are timings (depend on the machine and the
+    # per-process problem cache): the row's wall_time_s covers them.
+    out.update({f"plan_{k}": float(v) for k, v in sorted(plan.metrics.items())})
+    if plan.spring:
+        out["spring_K_fix_Nmprad"] = float(plan.spring["K_fix_Nmprad"])
+        out["spring_theta12_0_rad"] = float(plan.spring["theta12_0_rad"])
     return out
 
 
