@@ -61,7 +61,16 @@ from .step_to_step import (
     step_matrices,
 )
 
-__all__ = ["WalkOptions", "StepPlan", "plan_step", "closed_loop_step_matrix", "simulate_walk", "start_velocity"]
+__all__ = [
+    "WalkOptions",
+    "StepPlan",
+    "plan_step",
+    "closed_loop_step_matrix",
+    "simulate_walk",
+    "simulate_scenario",
+    "scenario_start_state",
+    "start_velocity",
+]
 
 
 @dataclass(frozen=True)
@@ -207,6 +216,8 @@ def simulate_walk(
         and the pendulum states before and after each leg change.
     """
     if not isinstance(options, WalkOptions):
+        if q0 is None and getattr(options, "start", None) is not None:
+            q0, v0 = scenario_start_state(options)
         options = WalkOptions.from_scenario(options, steps)
     n_steps = int(options.steps if steps is None else steps)
     if n_steps < 1:
@@ -278,4 +289,50 @@ def simulate_walk(
     return build_trajectory(
         model, runs, feet, reference=reference, status=status, message=message, counters=counters, steps=records,
         meta=meta,
+    )
+
+
+def scenario_start_state(scenario) -> tuple[np.ndarray, np.ndarray]:
+    """``(q0, v0)`` of a scenario's ``[start]`` section (joint rates, knee relative)."""
+    s = scenario.start
+    return (
+        np.array([s.theta1_rad, s.theta2_rad], dtype=float),
+        np.array([s.dtheta1_radps, s.dtheta12_radps - s.dtheta1_radps], dtype=float),
+    )
+
+
+def simulate_scenario(
+    scenario,
+    kind: str | None = None,
+    steps: int | None = None,
+    *,
+    model: LegModel | None = None,
+    reference: Reference | None = None,
+    progress: Callable[[int, float], None] | None = None,
+) -> Trajectory:
+    """Run a scenario end to end: its model, start state and controller (``kind`` overrides
+    ``controller.kind``); a stance when ``steps`` (default ``walk.steps``) is 1, else a walk.
+
+    The one call the CLI, ``reproduce`` and comparisons share. Raises ``ValueError``
+    for an unknown controller kind or invalid options.
+    """
+    from .controllers.factory import default_reference, make_controller
+    from .simulate import simulate_stance
+
+    model = model if model is not None else LegModel.from_params(scenario.leg_params())
+    reference = reference if reference is not None else default_reference(model, scenario)
+    controller = make_controller(kind or scenario.controller.kind, model, scenario, reference)
+    n_steps = int(scenario.walk.steps if steps is None else steps)
+    q0, v0 = scenario_start_state(scenario)
+    if n_steps == 1:
+        st = scenario.stance
+        return simulate_stance(
+            model, controller, q0, v0, reference=reference, alpha_end_rad=st.kick_out_alpha_rad,
+            control_rate_Hz=st.control_rate_Hz, substeps=st.substeps, max_duration_s=st.max_duration_s,
+            torque_limit_Nm=st.torque_limit_Nm, floor_m=st.floor_m, min_leg_length_m=st.min_leg_length_m,
+            progress=None if progress is None else (lambda t: progress(0, t)),
+        )  # fmt: skip
+    return simulate_walk(
+        model, controller, WalkOptions.from_scenario(scenario, n_steps), q0=q0, v0=v0, reference=reference,
+        progress=progress,
     )

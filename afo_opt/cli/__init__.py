@@ -10,6 +10,8 @@ from ._app import CLIError, app
 from . import info  # noqa: F401,E402
 from . import batch  # noqa: F401,E402
 from . import plan  # noqa: F401,E402
+from . import simulate  # noqa: F401,E402
+from . import reproduce  # noqa: F401,E402
 
 __all__ = ["app", "main"]
 
