@@ -382,3 +382,89 @@ def test_dynamics_equality_holds_at_the_solution():
         M, h = MODEL.mass_matrix(q), MODEL.bias_forces(q, v)
         np.testing.assert_allclose(M @ x[:2] + h, S_ACT @ x[2:], atol=1e-6)
     assert solved >= 8
+
+
+# ------------------------------------------------------- plans, simulator
+class _AnalyticPlan:
+    """A smooth, exactly differentiable joint trajectory posing as a Plan (q, v, a, tau)."""
+
+    def sample(self, t):
+        from types import SimpleNamespace
+
+        q = np.array([1.8 - 0.8 * t + 0.05 * np.sin(5 * t), 0.4 + 0.1 * np.sin(3 * t)])
+        v = np.array([-0.8 + 0.25 * np.cos(5 * t), 0.3 * np.cos(3 * t)])
+        a = np.array([-1.25 * np.sin(5 * t), -0.9 * np.sin(3 * t)])
+        return SimpleNamespace(q=q, v=v, a=a, tau=np.array([1.0, 2.0]))
+
+
+def test_plan_reference_is_consistent_with_its_own_derivatives():
+    from afo_opt.controllers.plan_reference import PlanReference
+
+    ref, h = PlanReference(_AnalyticPlan(), l_m=L), 1e-6
+    for t in (0.0, 0.13, 0.4):
+        r, rp, rm = ref.sample(t), ref.sample(t + h), ref.sample(t - h)
+        assert r.v_lx_mps == pytest.approx((rp.lm_m - rm.lm_m) / (2 * h), abs=1e-8)
+        assert r.a_lx_mps2 == pytest.approx((rp.v_lx_mps - rm.v_lx_mps) / (2 * h), abs=1e-7)
+        assert r.a_ly_mps2 == pytest.approx((rp.v_ly_mps - rm.v_ly_mps) / (2 * h), abs=1e-7)
+        assert r.tau_ff_Nm == (1.0, 2.0)
+
+
+def test_moving_plan_errors_decay_with_the_assigned_poles():
+    from afo_opt.controllers.plan_reference import PlanReference
+
+    ref = PlanReference(_AnalyticPlan(), l_m=L)
+    r0 = ref.sample(0.0)
+    q0 = np.array([1.78, 0.43])  # off the plan in posture and speed
+    v0 = np.array([-0.5, 0.0])
+    t, lm, vl = _closed_loop(QPController(MODEL, ref, torque_reg=0.0), q0, v0, 0.06)
+    R = [ref.sample(tt) for tt in t]
+    e = np.array([r.lm_m for r in R]) - lm
+    de0 = r0.v_lx_mps - vl[0, 0]
+    ey = np.array([r.v_ly_mps for r in R]) - vl[:, 1]
+    assert np.max(np.abs(e - (e[0] + (de0 + W * e[0]) * t) * np.exp(-W * t))) < 1e-8
+    assert np.max(np.abs(ey - ey[0] * np.exp(-2 * W * t))) < 1e-7
+
+
+def test_simulated_stance_qp_tracks_speed_where_the_paper_pd_sags():
+    from afo_opt.controllers.factory import make_controller
+    from afo_opt.problem_file import parse_problem
+    from afo_opt.simulate import simulate_stance
+
+    sc = parse_problem({"qp": {"mu": math.inf, "unilateral": False}})
+    q0, v0 = np.array([1.8, 0.4]), np.zeros(2)
+    err = {}
+    for kind in ("pd", "qp"):
+        ctrl = make_controller(kind, MODEL, sc)
+        tr = simulate_stance(MODEL, ctrl, q0, v0, reference=REF)
+        assert tr.success
+        c = tr.columns
+        late = c["t_s"] > 0.1  # after the start transient (poles at 50 and 100 rad/s)
+        err[kind] = (np.max(np.abs(c["v_ly_mps"][late] - 1.0)), np.max(np.abs(c["lm_m"][late] - P.lm_ref_m)))
+    assert tr.counters["qp_fallbacks"] == 0 and tr.counters["qp_ticks"] == tr.counters["ticks"]
+    # Under a 1 kHz zero-order hold the QP tracks to a small fraction of the PD's gravity sag.
+    # Measured: qp 6e-5 m/s and 1.5e-4 m (the hold's residual), pd 0.043 m/s and 3.6 mm.
+    assert err["qp"][0] < 1e-3 < 1e-2 < err["pd"][0]
+    assert err["qp"][1] < 3e-4 < 1e-3 < err["pd"][1]
+
+
+@pytest.mark.parametrize("kind", ["qp", "qp-passive"])
+def test_simulated_stance_with_limits_respects_them(kind):
+    from afo_opt.controllers.factory import make_controller
+    from afo_opt.problem_file import parse_problem
+    from afo_opt.simulate import simulate_stance
+
+    sc = parse_problem({"stance": {"torque_limit_Nm": 250.0}, "controller": {"kind": kind}})
+    ctrl = make_controller(kind, MODEL, sc)
+    tr = simulate_stance(MODEL, ctrl, np.array([1.8, 0.4]), np.zeros(2), reference=REF, torque_limit_Nm=250.0)
+    assert tr.success
+    c = tr.columns
+    assert np.max(np.abs(c["tau1_Nm"])) <= 250.0 * (1 + 1e-9)
+    if kind == "qp":
+        assert np.max(np.abs(c["tau12_Nm"])) <= 250.0 * (1 + 1e-9)
+        assert tr.counters["qp_fallbacks"] == 0
+    else:  # the spring is passive: tau12 = K_fix (theta12_0 - theta12) exactly, unclipped
+        np.testing.assert_allclose(c["tau12_Nm"][:-1], 550.0 * (1.7 - c["theta12_rad"][:-1]), atol=1e-6)  # last: event row
+    assert tr.counters["qp_saturations"] > 0  # the standing start saturates
+    ok = c["grf_y_N"] >= -1e-6  # unilateral and friction cone (mu = 1), except on counted fallback ticks
+    fric = np.abs(c["grf_x_N"]) <= c["grf_y_N"] * (1 + 1e-7) + 1e-6
+    assert np.count_nonzero(~(ok & fric)) <= tr.counters["qp_fallbacks"] + 1  # +1: the event row
