@@ -102,7 +102,13 @@ def stick_diagram(
     """Leg drawn every ``every_s`` seconds (colour = time), one panel per trajectory."""
     items = _as_list(trajs)
     plt = _plt()
-    fig, axes = plt.subplots(1, len(items), figsize=(5.0 * len(items) if len(items) > 1 else 6.5, 4.2), squeeze=False)
+    if len(items) > 1:
+        size = (5.0 * len(items), 4.2)
+    else:  # a walk is wide: scale the figure with the distance covered
+        c0 = columns_of(items[0])
+        span = float(np.ptp(np.asarray(c0["hip_x_m"], float))) if len(c0["t_s"]) else 1.0
+        size = (min(18.0, max(6.5, 2.0 + 3.5 * span)), 3.6 if span > 1.0 else 4.2)
+    fig, axes = plt.subplots(1, len(items), figsize=size, squeeze=False)
     for k, (ax, item) in enumerate(zip(axes[0], items)):
         c = columns_of(item)
         _draw_sticks(ax, c, l_m, every_s, titles[k] if titles else "")
@@ -119,7 +125,7 @@ def _as_list(x: Any) -> list:
 def time_series(
     panels: Sequence[Any] | Any, path: str | Path, series: Sequence[tuple[str, str]], *, ylabel: str,
     titles: Sequence[str] | None = None, suptitle: str = "", reference: tuple[str, str] | None = None,
-    overlay_labels: Sequence[str] | None = None,
+    overlay_labels: Sequence[str] | None = None, sharey: bool = True,
 ) -> Path:
     """One panel per trajectory (or one overlaid panel with ``overlay_labels``), curves ``(column, label)``.
 
@@ -140,7 +146,7 @@ def time_series(
         _step_boundaries(ax, columns_of(items[0]))
     else:
         fig, axes = plt.subplots(1, len(items), figsize=(5.6 * len(items) if len(items) > 1 else 7.5, 3.8),
-                                 squeeze=False, sharey=True)  # fmt: skip
+                                 squeeze=False, sharey=sharey)  # fmt: skip
         for k, (ax, item) in enumerate(zip(axes[0], items)):
             c = columns_of(item)
             for col, name in series:
@@ -182,7 +188,8 @@ def paper_stance_figures(without: Any, with_passive: Any, out_dir: str | Path, *
         time_series(pair, out_dir / "fig10_v_ly.png", [("v_ly_mps", "v_ly")], ylabel="velocity [m/s]", titles=_AB,
                     suptitle="Fig. 10: forward velocity of the COM v_ly", reference=("v_ly_ref_mps", "v_ly_ref")),
         time_series(pair, out_dir / "fig11_leg_forces.png", [("f_lx_N", "f_lx"), ("f_ly_N", "f_ly")],
-                    ylabel="force [N]", titles=_AB, suptitle="Fig. 11: input forces f_lx, f_ly in the leg frame"),
+                    ylabel="force [N]", titles=_AB, suptitle="Fig. 11: input forces f_lx, f_ly in the leg frame",
+                    sharey=False),
     ]  # fmt: skip
 
 

@@ -26,8 +26,8 @@ def reproduce(
     write_json_atomic(out / "index.json", index)
     for name, run in index["runs"].items():
         mark = "ok" if run["success"] else "FAILED"
-        console.print(f"{name}: {mark} ({run['status']}): {run['message']}", markup=False, highlight=False)
-    console.print(f"wrote {len(index['figures'])} figures and their CSVs to {out}", markup=False, highlight=False)
+        console.print(f"{name}: {mark} ({run['status']}): {run['message']}", markup=False, highlight=False, soft_wrap=True)
+    console.print(f"wrote {len(index['figures'])} figures and their CSVs to {out}", markup=False, highlight=False, soft_wrap=True)
     failed = [n for n, r in index["runs"].items() if not r["success"]]
     if failed:
         fail(f"run(s) failed: {', '.join(failed)}", EXIT_FAILED)

@@ -115,5 +115,5 @@ def _print_summary(traj, kind: str, csv_path: Path, json_path: Path, n_png: int)
         if key in s["counters"]:
             table.add_row(key, str(s["counters"][key]))
     console.print(table)
-    console.print(f"{traj.message}", markup=False, highlight=False)
-    console.print(f"wrote {csv_path}, {json_path} and {n_png} figures", markup=False, highlight=False)
+    console.print(f"{traj.message}", markup=False, highlight=False, soft_wrap=True)
+    console.print(f"wrote {csv_path}, {json_path} and {n_png} figures", markup=False, highlight=False, soft_wrap=True)
