@@ -138,30 +138,27 @@ class TickQP:
         self.passive = passive
         self.reference_mode = reference_mode
         self.total_mass_kg = float(sum(i.mass for i in model.model.inertias))
-        self.gravity = model.model.gravity.linear[:2].copy()
+        self.gravity = tuple(float(g) for g in model.model.gravity.linear[:2])
         self._zero_v = np.zeros(2)
 
-        self.P = np.zeros((N_VAR, N_VAR))
+        # Values on the fixed patterns (CSC order), refilled each tick.
+        self.Px_vals = np.zeros(P_ROWS.size)
+        self.Ax_vals = np.zeros(A_ROWS.size)
         self.qv = np.zeros(N_VAR)
-        self.A = np.zeros((N_ROW, N_VAR))
         self.l = np.full(N_ROW, -INF)
         self.u = np.full(N_ROW, INF)
-        self.A[ROW_DYN, 2:] = -S_ACT
-        self.A[2, 2] = 1.0
-        self.A[3, 3] = 1.0
-        self.tau_pd = np.zeros(2)
-        self.a_des = np.zeros(2)
-        self.b_l = np.zeros(2)
-        self.A_l = np.zeros((2, 2))
-        self.grf_G = np.zeros((2, 2))
-        self.grf_f0 = np.zeros(2)
-        self.tau_lo = np.full(2, -INF)
-        self.tau_hi = np.full(2, INF)
+        self._negS = tuple(float(x) for x in (-S_ACT).ravel(order="F"))
+        self.tau_pd = [0.0, 0.0]
+        self.tau_lo = [-INF, -INF]
+        self.tau_hi = [INF, INF]
+        self._a_des = (0.0, 0.0)
+        self._b_l = (0.0, 0.0)
+        self._A_l = (0.0, 0.0, 0.0, 0.0)
+        self._grf = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # G00, G01, G10, G11, f0x, f0y
+        self.r0_half = 0.0
         self.rate_active = False
         self._rate_tight = [False, False, False, False]
         self.grf_enabled = self.unilateral or self.mu is not None
-        if reference_mode == "paper-force":
-            self.P[2, 2] = self.P[3, 3] = 1.0
 
     # ------------------------------------------------------------------ fill
     def fill(
@@ -175,7 +172,8 @@ class TickQP:
         """Write the QP's values for state ``(q, v)`` and reference ``ref``.
 
         ``tau_prev`` and ``dt_s`` (the time since the previous tick) enable the
-        torque-rate box when a rate limit is set and ``dt_s > 0``.
+        torque-rate box when a rate limit is set and ``dt_s > 0``. Plain float
+        arithmetic, one bulk write per array: this runs every control tick.
         """
         model, data = self.pin_model, self.pin_data
         l = self.l_m
@@ -186,35 +184,29 @@ class TickQP:
         s = math.sin(0.5 * th2)
         c = math.cos(0.5 * th2)
 
-        # Leg frame (eq 3-8 with E1); the paper PD force (eq 9-10).
+        # Leg frame (eq 3-8 with E1); the paper PD force (eq 9-10) and torques J_leg^T f (eq 5, 11-12).
         lm = 2.0 * l * c
         v_lx = l * s * (d1 - d12)
         v_ly = -l * c * (d1 + d12)
         f_x = self.Kp * (ref.lm_m - lm) + self.Kdx * (ref.v_lx_mps - v_lx)
         f_y = self.Kdy * (ref.v_ly_mps - v_ly)
-        tau_pd = self.tau_pd
-        tau_pd[0] = l * (s * f_x - c * f_y)  # J_leg^T f (eq 5 with E1)
-        tau_pd[1] = l * (-s * f_x - c * f_y)
+        t1_pd = l * (s * f_x - c * f_y)
+        t12_pd = l * (-s * f_x - c * f_y)
 
-        # Dynamics rows: M ddq - S tau = -h.
-        M = pin.crba(model, data, q)
-        h = pin.nonLinearEffects(model, data, q, v)
-        A, lo, up = self.A, self.l, self.u
-        A[0, 0] = M[0, 0]
-        A[0, 1] = A[1, 0] = M[0, 1]  # crba fills the upper triangle
-        A[1, 1] = M[1, 1]
-        lo[0] = up[0] = -h[0]
-        lo[1] = up[1] = -h[1]
+        # Dynamics rows: M ddq - S tau = -h (crba fills the upper triangle).
+        m00, m01, _, m11 = pin.crba(model, data, q).ravel().tolist()
+        h0, h1 = pin.nonLinearEffects(model, data, q, v).tolist()
 
         # Torque box, intersected with the rate box.
         lim = self.torque_limit_Nm
-        t_lo, t_hi = self.tau_lo, self.tau_hi
+        t_lo = self.tau_lo
+        t_hi = self.tau_hi
         if lim is None:
-            t_lo[:] = -INF
-            t_hi[:] = INF
+            t_lo[0] = t_lo[1] = -INF
+            t_hi[0] = t_hi[1] = INF
         else:
-            t_lo[:] = -lim
-            t_hi[:] = lim
+            t_lo[0] = t_lo[1] = -lim
+            t_hi[0] = t_hi[1] = lim
         self.rate_active = False
         rate = self.torque_rate_limit_Nmps
         if rate is not None and tau_prev is not None and dt_s > 0.0:
@@ -228,78 +220,119 @@ class TickQP:
                 self._rate_tight[2 * i + 1] = a_hi < t_hi[i]
                 t_lo[i], t_hi[i] = a_lo, a_hi
             self.rate_active = True
-        lo[2], up[2] = t_lo[0], t_hi[0]
         if self.passive is not None:
             K_fix, theta12_0 = self.passive
-            spring = K_fix * (theta12_0 - (float(q[0]) + th2))  # eq 13-14
-            tau_pd[1] = spring
-            lo[3] = up[3] = spring
+            t12_pd = K_fix * (theta12_0 - (float(q[0]) + th2))  # eq 13-14
+            l3 = u3 = t12_pd
         else:
-            lo[3], up[3] = t_lo[1], t_hi[1]
+            l3, u3 = t_lo[1], t_hi[1]
+        self.tau_pd[0] = t1_pd
+        self.tau_pd[1] = t12_pd
 
         # Ground reaction F = G ddq + f0 (momentum rate minus gravity).
+        l4, u5, u6 = -INF, INF, INF
         if self.grf_enabled:
             Jc = pin.jacobianCenterOfMass(model, data, q, False)
+            j00, j01 = Jc[0, 0], Jc[0, 1]
+            j10, j11 = Jc[1, 0], Jc[1, 1]
             pin.centerOfMass(model, data, q, v, self._zero_v)
-            acom = data.acom[0]
-            m = self.total_mass_kg
-            G, f0 = self.grf_G, self.grf_f0
-            G[0, 0], G[0, 1] = m * Jc[0, 0], m * Jc[0, 1]
-            G[1, 0], G[1, 1] = m * Jc[1, 0], m * Jc[1, 1]
-            f0[0] = m * (acom[0] - self.gravity[0])
-            f0[1] = m * (acom[1] - self.gravity[1])
-            A[4, 0], A[4, 1] = G[1, 0], G[1, 1]
-            lo[4] = -f0[1] if self.unilateral else -INF
+            acx, acy = data.acom[0][:2].tolist()
+            mt = self.total_mass_kg
+            g00, g01, g10, g11 = mt * j00, mt * j01, mt * j10, mt * j11
+            f0x = mt * (acx - self.gravity[0])
+            f0y = mt * (acy - self.gravity[1])
+            if self.unilateral:
+                l4 = -f0y
             mu = self.mu
             if mu is None:
-                A[5, :2] = G[0]
-                A[6, :2] = -G[0]
+                r50, r51, r60, r61 = g00, g01, -g00, -g01
             else:
-                A[5, 0], A[5, 1] = G[0, 0] - mu * G[1, 0], G[0, 1] - mu * G[1, 1]
-                A[6, 0], A[6, 1] = -G[0, 0] - mu * G[1, 0], -G[0, 1] - mu * G[1, 1]
-                up[5] = -(f0[0] - mu * f0[1])
-                up[6] = f0[0] + mu * f0[1]
+                r50, r51 = g00 - mu * g10, g01 - mu * g11
+                r60, r61 = -g00 - mu * g10, -g01 - mu * g11
+                u5 = -(f0x - mu * f0y)
+                u6 = f0x + mu * f0y
+            self._grf = (g00, g01, g10, g11, f0x, f0y)
+        else:
+            g10 = g11 = r50 = r51 = r60 = r61 = 0.0
 
         # Objective.
         if self.reference_mode == "leg-accel":
-            # a_l = A_l ddq + b_l, A_l = J_leg [[1, 0], [1, 1]] = [[0, -l s], [-2 l c, -l c]].
-            a00, a01, a10, a11 = 0.0, -l * s, -2.0 * l * c, -l * c
-            Al = self.A_l
-            Al[0, 0], Al[0, 1], Al[1, 0], Al[1, 1] = a00, a01, a10, a11
-            half_d2 = 0.5 * d2  # dthetam
-            b0 = half_d2 * l * c * (d1 - d12)  # J_leg_dot (dtheta1, dtheta12)
-            b1 = half_d2 * l * s * (d1 + d12)
-            self.b_l[0], self.b_l[1] = b0, b1
+            # a_l = A_l ddq + b_l, A_l = J_leg [[1, 0], [1, 1]] = [[0, -l s], [-2 l c, -l c]],
+            # b_l = J_leg_dot (dtheta1, dtheta12) with dthetam = dtheta2 / 2.
+            a01, a10, a11 = -l * s, -2.0 * l * c, -l * c
+            b0 = 0.5 * d2 * l * c * (d1 - d12)
+            b1 = 0.5 * d2 * l * s * (d1 + d12)
             ax = ref.a_lx_mps2 + f_x / self.pd_mass_kg
             ay = ref.a_ly_mps2 + f_y / self.pd_mass_kg
-            self.a_des[0], self.a_des[1] = ax, ay
+            self._A_l = (0.0, a01, a10, a11)
+            self._b_l = (b0, b1)
+            self._a_des = (ax, ay)
             wx, wy = self.w_lx, self.w_ly
             r0, r1 = b0 - ax, b1 - ay
-            P = self.P
-            P[0, 0] = wx * a00 * a00 + wy * a10 * a10
-            P[0, 1] = P[1, 0] = wx * a00 * a01 + wy * a10 * a11
-            P[1, 1] = wx * a01 * a01 + wy * a11 * a11
-            P[2, 2] = P[3, 3] = self.torque_reg
-            qv = self.qv
-            qv[0] = a00 * wx * r0 + a10 * wy * r1
-            qv[1] = a01 * wx * r0 + a11 * wy * r1
+            p00 = wy * a10 * a10
+            p01 = wy * a10 * a11
+            p11 = wx * a01 * a01 + wy * a11 * a11
+            preg = self.torque_reg
+            self.qv[:] = (a10 * wy * r1, a01 * wx * r0 + a11 * wy * r1, 0.0, 0.0)
             self.r0_half = 0.5 * (wx * r0 * r0 + wy * r1 * r1)
         else:
             ff = ref.tau_ff_Nm
-            t1 = tau_pd[0] + (ff[0] if ff is not None else 0.0)
+            t1 = t1_pd + (ff[0] if ff is not None else 0.0)
             # (in the passive variant tau12 is fixed by its equality row anyway)
-            t12 = tau_pd[1] + (ff[1] if ff is not None and self.passive is None else 0.0)
-            self.qv[2], self.qv[3] = -t1, -t12
+            t12 = t12_pd + (ff[1] if ff is not None and self.passive is None else 0.0)
+            p00 = p01 = p11 = 0.0
+            preg = 1.0
+            self.qv[:] = (0.0, 0.0, -t1, -t12)
             self.r0_half = 0.5 * (t1 * t1 + t12 * t12)
+
+        self.Px_vals[:] = (p00, p01, p11, 0.0, 0.0, preg, 0.0, 0.0, 0.0, preg)
+        nS = self._negS
+        self.Ax_vals[:] = (
+            m00, m01, g10, r50, r60,  # column ddtheta1: rows 0, 1, 4, 5, 6
+            m01, m11, g11, r51, r61,  # column ddtheta2
+            nS[0], nS[1], 1.0,  # column tau1: rows 0, 1, 2
+            nS[2], nS[3], 1.0,  # column tau12: rows 0, 1, 3
+        )  # fmt: skip
+        self.l[:] = (-h0, -h1, t_lo[0], l3, l4, -INF, -INF)
+        self.u[:] = (-h0, -h1, t_hi[0], u3, INF, u5, u6)
 
     # ------------------------------------------------------------ accessors
     def Px(self) -> np.ndarray:
-        """Upper-triangle values of ``P`` in CSC order (the fixed pattern)."""
-        return self.P[P_ROWS, P_COLS]
+        """Upper-triangle values of ``P`` in CSC order (the fixed pattern); do not modify."""
+        return self.Px_vals
 
     def Ax(self) -> np.ndarray:
-        """Values of ``A`` on its fixed pattern, CSC order."""
-        return self.A[A_ROWS, A_COLS]
+        """Values of ``A`` on its fixed pattern, CSC order; do not modify."""
+        return self.Ax_vals
+
+    @property
+    def P(self) -> np.ndarray:
+        """Dense symmetric 4x4 Hessian."""
+        P = np.zeros((N_VAR, N_VAR))
+        P[P_ROWS, P_COLS] = self.Px_vals
+        return np.triu(P) + np.triu(P, 1).T
+
+    @property
+    def A(self) -> np.ndarray:
+        """Dense 7x4 constraint matrix."""
+        A = np.zeros((N_ROW, N_VAR))
+        A[A_ROWS, A_COLS] = self.Ax_vals
+        return A
+
+    @property
+    def A_l(self) -> np.ndarray:
+        """``d a_l / d ddq`` (2x2)."""
+        return np.array(self._A_l).reshape(2, 2)
+
+    @property
+    def b_l(self) -> np.ndarray:
+        """Drift ``J_leg_dot (dtheta1, dtheta12)`` of the leg acceleration, m/s^2."""
+        return np.array(self._b_l)
+
+    @property
+    def a_des(self) -> np.ndarray:
+        """Commanded leg-frame acceleration ``a_ff + f_PD / m0``, m/s^2."""
+        return np.array(self._a_des)
 
     def P_csc(self) -> sp.csc_matrix:
         """``P`` (upper triangle) as CSC with every pattern entry stored, zeros included."""
@@ -320,7 +353,8 @@ class TickQP:
 
     def ground_reaction_N(self, x: np.ndarray) -> np.ndarray:
         """Ankle ground reaction ``(F_x, F_y)`` (N) at ``x`` (needs the GRF rows enabled)."""
-        return self.grf_G @ np.asarray(x, float)[:2] + self.grf_f0
+        g00, g01, g10, g11, f0x, f0y = self._grf
+        return np.array([g00 * x[0] + g01 * x[1] + f0x, g10 * x[0] + g11 * x[1] + f0y])
 
     def rate_binding(self, tau1_Nm: float, tau12_Nm: float, tol: float) -> bool:
         """Whether a torque sits on a bound that the rate limit (not the torque limit) set this tick."""
@@ -337,13 +371,14 @@ class TickQP:
         """Whether the unilateral or friction constraint is active at ``x``."""
         if not self.grf_enabled:
             return False
-        G, f0 = self.grf_G, self.grf_f0
-        fx = G[0, 0] * x[0] + G[0, 1] * x[1] + f0[0]
-        fy = G[1, 0] * x[0] + G[1, 1] * x[1] + f0[1]
+        g00, g01, g10, g11, f0x, f0y = self._grf
+        x0, x1 = float(x[0]), float(x[1])
+        fx = g00 * x0 + g01 * x1 + f0x
+        fy = g10 * x0 + g11 * x1 + f0y
         tol = tol_N * (1.0 + abs(fx) + abs(fy))
-        if self.unilateral and bool(fy <= tol):
+        if self.unilateral and fy <= tol:
             return True
-        return self.mu is not None and bool(abs(fx) >= self.mu * fy - tol)
+        return self.mu is not None and abs(fx) >= self.mu * fy - tol
 
     def constraint_violation(self, x: np.ndarray) -> float:
         """Largest violation of ``l <= A x <= u`` at ``x``."""
@@ -355,20 +390,21 @@ class TickQP:
         import qpsolvers
 
         eq = [0, 1] + ([3] if self.passive is not None else [])
+        A = self.A
         G_rows, h_vals = [], []
         for i in range(2, N_ROW):
             if i in eq:
                 continue
             if math.isfinite(self.u[i]):
-                G_rows.append(self.A[i])
+                G_rows.append(A[i])
                 h_vals.append(self.u[i])
             if math.isfinite(self.l[i]):
-                G_rows.append(-self.A[i])
+                G_rows.append(-A[i])
                 h_vals.append(-self.l[i])
         G = np.array(G_rows) if G_rows else None
         h = np.array(h_vals) if h_vals else None
         return qpsolvers.Problem(
-            P=self.P.copy(), q=self.qv.copy(), G=G, h=h, A=self.A[eq].copy(), b=self.l[eq].copy()
+            P=self.P, q=self.qv.copy(), G=G, h=h, A=A[eq], b=self.l[eq].copy()
         )
 
 
