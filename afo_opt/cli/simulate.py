@@ -28,7 +28,7 @@ def scenario_with_overrides(scenario, **sections: dict):
 @app.command()
 def simulate(
     controller: Optional[str] = typer.Option(
-        None, "--controller", "-c", help="Stance controller: pd, passive, cartesian (default: the problem file's)."
+        None, "--controller", "-c", help="Stance controller: pd, passive, cartesian, qp, qp-passive (default: the problem file's)."
     ),
     steps: Optional[int] = typer.Option(None, "--steps", "-n", help="Stances to walk (1 = one stance)."),
     speed: Optional[float] = typer.Option(None, "--speed", help="Reference forward speed v_ly_ref, m/s."),
@@ -42,6 +42,12 @@ def simulate(
     max_duration: Optional[float] = typer.Option(None, "--max-duration", help="Longest stance, s."),
     stem: str = typer.Option("trajectory", "--stem", help="File name stem of the CSV, JSON and PNGs."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write PNG figures."),
+    qp_solver: Optional[str] = typer.Option(
+        None, "--qp-solver", help="QP back-end of qp/qp-passive: osqp (in place), daqp, proxqp, quadprog, clarabel."
+    ),
+    plan: Optional[Path] = typer.Option(
+        None, "--plan", help="Track this plan (directory or plan.json of `afo-opt plan`), from its start state."
+    ),
 ) -> None:
     """Simulate from the problem's start state (default: the paper stance (1.8, 0.4) at rest).
 
@@ -76,11 +82,16 @@ def simulate(
     kind = scenario.controller.kind
     if kind not in controller_kinds():
         fail(f"--controller: unknown kind {kind!r}; valid kinds: {', '.join(controller_kinds())}")
+    reference = None
+    if qp_solver is not None or plan is not None:
+        from ._qp_options import apply_qp_options
+
+        scenario, reference = apply_qp_options(scenario, qp_solver, plan)
 
     from ..walking import simulate_scenario
 
     try:
-        traj = simulate_scenario(scenario)
+        traj = simulate_scenario(scenario, reference=reference)
     except ValueError as exc:
         fail(str(exc))
     csv_path, json_path = traj.write(out, stem)
@@ -111,7 +122,7 @@ def _print_summary(traj, kind: str, csv_path: Path, json_path: Path, n_png: int)
     for key in ("max_abs_lm_error_m", "max_abs_v_ly_error_mps", "max_abs_tau1_Nm", "max_abs_tau12_Nm", "effort_Nm2s"):
         if key in m and m[key] is not None:
             table.add_row(key, f"{m[key]:.4g}")
-    for key in ("saturations", "guard_activations", "leg_changes"):
+    for key in ("saturations", "guard_activations", "leg_changes", "qp_fallbacks"):
         if key in s["counters"]:
             table.add_row(key, str(s["counters"][key]))
     console.print(table)

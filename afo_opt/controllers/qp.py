@@ -73,7 +73,7 @@ _OSQP_INFTY = 1e30
 
 
 
-class QPSolverError(RuntimeError):
+class QPSolverError(ValueError):
     """A QP back-end that cannot be used (unknown name, not installed)."""
 
 
