@@ -448,15 +448,20 @@ class Scenario(_Section):
 
 
 #: Sections whose keys a [sweep] may vary.
-_SWEEPABLE: dict[str, type[BaseModel]] = {
-    "model": ModelSection,
-    "start": StartSection,
-    "stance": StanceSection,
-    "controller": ControllerSection,
-    "walk": WalkSection,
-    "plan": PlanSection,
-    "patient": PatientSection,
-}
+def _scenario_sections() -> dict[str, type[BaseModel]]:
+    # Derived from Scenario, so a section added there is sweepable without another edit here.
+    import typing
+
+    out: dict[str, type[BaseModel]] = {}
+    for name, f in Scenario.model_fields.items():
+        for t in (f.annotation, *typing.get_args(f.annotation)):
+            if isinstance(t, type) and issubclass(t, _Section) and t is not SweepSection:
+                out[name] = t
+                break
+    return out
+
+
+_SWEEPABLE: dict[str, type[BaseModel]] = _scenario_sections()
 
 
 def format_validation_error(exc: ValidationError) -> str:

@@ -169,34 +169,31 @@ def _connect(scheduler: str) -> Any:
 
 
 def _run_dask(tasks: list[dict[str, Any]], client: Any, window: int | None) -> Iterator[list[CaseResult]]:
+    """Cases on a Dask cluster; the client is closed by :func:`run_study` (releasing any future left)."""
     from distributed import as_completed
 
-    try:
-        if window is None:
-            n_threads = sum(client.nthreads().values()) or 1
-            window = 2 * n_threads
-        pending = list(reversed(tasks))
-        keyed: dict[str, dict[str, Any]] = {}
+    if window is None:
+        window = 2 * (sum(client.nthreads().values()) or 1)
+    pending = list(reversed(tasks))
+    keyed: dict[str, dict[str, Any]] = {}
 
-        def submit(t: dict[str, Any]):
-            # pure=False: a rerun must run again, not reuse a cached result.
-            fut = client.submit(run_case, t, key=f"afo-case-{t['key']}-{t['index']}", pure=False)
-            keyed[fut.key] = t
-            return fut
+    def submit(t: dict[str, Any]):
+        # pure=False: a rerun must run again, not reuse a cached result.
+        fut = client.submit(run_case, t, key=f"afo-case-{t['key']}-{t['index']}", pure=False)
+        keyed[fut.key] = t
+        return fut
 
-        futures = as_completed([submit(pending.pop()) for _ in range(min(window, len(pending)))], loop=client.loop)
-        for fut in futures:
-            t = keyed.pop(fut.key)
-            try:
-                res = fut.result()
-            except Exception as exc:  # the worker died or lost the task
-                res = CaseResult(t["index"], t["key"], "error", f"dask: {type(exc).__name__}: {exc}")
-            fut.release()
-            if pending:
-                futures.add(submit(pending.pop()))
-            yield [res]
-    finally:
-        client.close()
+    futures = as_completed([submit(pending.pop()) for _ in range(min(window, len(pending)))], loop=client.loop)
+    for fut in futures:
+        t = keyed.pop(fut.key)
+        try:
+            res = fut.result()
+        except Exception as exc:  # the worker died or lost the task
+            res = CaseResult(t["index"], t["key"], "error", f"dask: {type(exc).__name__}: {exc}")
+        fut.release()
+        if pending:
+            futures.add(submit(pending.pop()))
+        yield [res]
 
 
 def run_study(
@@ -230,13 +227,25 @@ def run_study(
     if workers is not None and workers < 0:
         raise BatchError(f"--workers: must be >= 0, got {workers}")
     scheduler = scheduler or os.environ.get(ENV_SCHEDULER) or None
+    # Connect first: an unreachable scheduler must leave nothing behind, not even DIR.
+    client = _connect(scheduler) if scheduler else None
+    try:
+        return _run(study, out_dir, workers, client, progress, retry_failed, t0)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _run(
+    study: Study, out_dir: str | Path, workers: int | None, client: Any, progress: Progress | None,
+    retry_failed: bool, t0: float,
+) -> StudyRun:  # fmt: skip
     total = len(study.cases)
     with ReportStore(out_dir, study) as store:
         skip = store.done_keys(retry_failed)
         tasks = [_task(c) for c in study.cases if c.key not in skip]
         n_skipped = total - len(tasks)
         done = n_skipped
-        client = _connect(scheduler) if tasks and scheduler else None
         if progress:
             progress(done, total, None)
         if tasks:
