@@ -468,3 +468,39 @@ def test_simulated_stance_with_limits_respects_them(kind):
     ok = c["grf_y_N"] >= -1e-6  # unilateral and friction cone (mu = 1), except on counted fallback ticks
     fric = np.abs(c["grf_x_N"]) <= c["grf_y_N"] * (1 + 1e-7) + 1e-6
     assert np.count_nonzero(~(ok & fric)) <= tr.counters["qp_fallbacks"] + 1  # +1: the event row
+
+
+# ---------------------------------------------------------------------- CLI
+def _cli(*args, cwd):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-c", "from afo_opt.cli import main; main()", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=240)  # fmt: skip
+
+
+def test_cli_simulate_tracks_a_plan_with_the_qp(tmp_path):
+    import json
+    from pathlib import Path
+
+    problem = Path(__file__).resolve().parents[1] / "problems" / "stance-1.0.toml"
+    r = _cli("plan", "-p", str(problem), "-o", str(tmp_path / "plan"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    r = _cli("simulate", "-c", "qp", "--plan", str(tmp_path / "plan"), "--qp-solver", "daqp", "--torque-limit", "300",
+             "--no-plots", "-o", str(tmp_path / "sim"), cwd=tmp_path)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "sim" / "trajectory.json").read_text())
+    assert s["success"] and s["counters"]["qp_fallbacks"] == 0 and s["counters"]["qp_ticks"] > 100
+    # Started on the plan, the QP stays on it: the leg length within 0.1 mm of the planned one.
+    assert s["metrics"]["max_abs_lm_error_m"] < 1e-4
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [(("--qp-solver", "nosuch"), "--qp-solver: unknown"), (("--plan", "missing-plan"), "--plan: ")],
+)
+def test_cli_bad_qp_options_are_one_line_errors(tmp_path, args, message):
+    r = _cli("simulate", "-c", "qp", *args, "--no-plots", "-o", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2
+    assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
