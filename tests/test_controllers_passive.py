@@ -113,3 +113,12 @@ def test_passive_never_traceback_or_nan(paper_model, K_fix, theta12_0, guard):
     tr = simulate_stance(paper_model, ctl, [1.8, 0.4], [0.0, 0.0], reference=REF, max_duration_s=1.5)
     assert tr.status in STATUSES and tr.message
     assert all(np.all(np.isfinite(tr.columns[k])) for k in TIME_SERIES_COLUMNS)
+
+
+def test_documented_guard_outcomes(paper_model):
+    """docs/simulation.md: clamping straightens the knee; theta12_0 = 2.0 never vaults over the ankle."""
+    clamp = simulate_stance(paper_model, PassiveSpringController(paper_model, REF, guard="clamp"), [1.8, 0.4], [0, 0])
+    assert clamp.status == "knee_singular" and clamp.columns["theta2_rad"][-1] < 0.01
+    stall = simulate_stance(paper_model, PassiveSpringController(paper_model, REF, theta12_0_rad=2.0), [1.8, 0.4],
+                            [0, 0], max_duration_s=1.0)  # fmt: skip
+    assert stall.status == "max_duration" and np.max(stall.columns["hip_x_m"]) < 0.0  # never passes the ankle

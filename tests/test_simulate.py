@@ -163,3 +163,15 @@ def test_passive_spring_is_applied_continuously_energy_conserved(paper_model):
                  + 0.5 * 550.0 * (1.7 - q[0] - q[1]) ** 2)  # fmt: skip
     assert np.ptp(e) < 1e-6 * abs(e[0])
     assert np.all(c["tau12_Nm"] == 550.0 * (1.7 - c["theta12_rad"]))
+
+
+def test_hip_below_floor_is_located(paper_model):
+    tr = simulate_stance(paper_model, _Const(), [1.8, 0.4], [0.0, 0.0], min_leg_length_m=0.05, floor_m=0.6)
+    assert tr.status == "hip_below_floor" and not tr.success
+    assert abs(tr.columns["hip_y_m"][-1] - 0.6) < 1e-6
+
+
+def test_max_duration_keeps_the_whole_run(paper_model):
+    tr = simulate_stance(paper_model, _Const(tau=(0.0, 0.0)), [1.4, 1.2], [0.0, 0.0], max_duration_s=0.05,
+                         min_leg_length_m=0.05, floor_m=-1.0)  # fmt: skip
+    assert tr.status == "max_duration" and abs(tr.columns["t_s"][-1] - 0.05) < 1e-12
