@@ -69,3 +69,13 @@ def test_impossible_speed_fails_with_solver_status():
     p = plan_periodic_step(speed_mps=5.0, options=PlanOptions(intervals=10, max_iter=80))
     assert not p.success
     assert p.status != "Solve_Succeeded"
+
+
+def test_fatrop_periodic_step_matches_ipopt():
+    opts = PlanOptions(intervals=20, solver="fatrop")
+    p = plan_periodic_step(speed_mps=1.0, step_time_s=0.6, options=opts)
+    q = plan_periodic_step(speed_mps=1.0, step_time_s=0.6, options=PlanOptions(intervals=20))
+    assert p.success and q.success
+    assert p.objective == pytest.approx(q.objective, rel=1e-6)
+    mapped, _, _ = _through_leg_change(p.x[-1], p.x[0])
+    np.testing.assert_allclose(mapped, p.x[0], atol=1e-7)

@@ -134,3 +134,14 @@ def test_free_end_with_kick_out_angle_and_free_duration():
     assert p.success
     assert p.x[-1, 0] + 0.5 * p.x[-1, 1] == pytest.approx(math.pi - 2.0, abs=1e-9)
     assert 0.4 - 1e-9 <= p.duration_s <= 1.2 + 1e-9
+
+
+def test_fatrop_staged_form_reaches_the_same_optimum(scenario, plans):
+    """The stage-structured reformulation for fatrop is the same transcription (same optimum)."""
+    for tr in ("hermite-simpson", "trapezoidal"):
+        p = plan_from_scenario(scenario, solver="fatrop", transcription=tr)
+        ref = plans[50, tr]
+        assert p.success and p.solver == "fatrop"
+        assert p.objective == pytest.approx(ref.objective, rel=1e-8)
+        np.testing.assert_allclose(p.x, ref.x, atol=1e-5)
+        assert np.max(np.abs(p.defects())) < 1e-8

@@ -166,7 +166,10 @@ def _smooth_pos(p, eps: float = 1.0):
 class _Builder:
     """One transcribed NLP; the structure is fixed, data (bounds, speed, weights) come per solve."""
 
-    def __init__(self, params: LegParameters, opts: PlanOptions, periodic: bool, passive: bool) -> None:
+    def __init__(
+        self, params: LegParameters, opts: PlanOptions, periodic: bool, passive: bool, end_angle: bool,
+        fixed: tuple[bool, bool, bool, bool] = (False, False, False, False),
+    ) -> None:
         t0 = time.perf_counter()
         self.params, self.opts, self.periodic, self.passive = params, opts, periodic, passive
         self.scheme = get_transcription(opts.transcription)
@@ -177,9 +180,23 @@ class _Builder:
         self.N, self.nu = N, nu
         mid = self.scheme.has_midpoints
 
-        # Decision vector, stage by stage: [x_k, u_k, (x_m, u_m)]_k, x_N, u_N, T, (K, theta12_0).
+        staged = opts.solver == "fatrop"
+        self.staged = staged
+        # Decision vector, stage by stage. Compact (IPOPT): [x_k, u_k, (x_m, u_m)]_k, x_N, u_N, T,
+        # (K, theta12_0). Staged (fatrop, which needs every stage k coupled to k+1 only through an
+        # explicit gap x_{k+1} = F(stage k)): z_k = [x_k, u_k, T, (K, theta12_0), (x_0 copy)] and
+        # w_k = [(x_m, u_m), x_e, u_e] with the gap z_{k+1} = [x_e, u_e, T, ...]; the globals ride
+        # along as constant states. Both are the same transcription with the same optimum.
+        # Parameters: speed, w1, w12, w_work, w_rate, then (staged only) fixed x_0, x_N, T, spring.
+        p = ca.SX.sym("p", 16)
+        V, w1, w12, w_work, w_rate = (p[i] for i in range(5))
+        p_x0, p_xN, p_T, p_spring = p[5:9], p[9:13], p[13], p[14:16]
+        # fatrop copes badly with variables fixed by equal bounds: there, fixed values equality
+        # constraints of their stage, or parameters (T, spring) (the structure key records which are fixed).
+        self.fixed = fixed if staged else (False, False, False, False)
+        fix_x0, fix_xN, fix_T, fix_spring = self.fixed
         blocks: list[ca.SX] = []
-        self.idx: dict[str, list[slice]] = {"x": [], "u": [], "xm": [], "um": []}
+        self.idx: dict[str, list[slice]] = {"x": [], "u": [], "xm": [], "um": [], "T": [], "spring": []}
         off = 0
 
         def add(name: str, n: int) -> ca.SX:
@@ -190,29 +207,38 @@ class _Builder:
             off += n
             return s
 
-        X, U, XM, UM = [], [], [], []
+        X, U, XM, UM, XE, UE, Tk, Sk, X0c = [], [], [], [], [], [], [], [], []
         for k in range(N + 1):
             X.append(add("x", 4))
             U.append(add("u", nu))
-            if mid and k < N:
-                XM.append(add("xm", 4))
-                UM.append(add("um", nu))
-        T = add("T", 1)
-        spring = add("spring", 2) if passive else None
+            if staged:
+                Tk.append(p_T if fix_T else add("T", 1))
+                Sk.append((p_spring if fix_spring else add("spring", 2)) if passive else None)
+                X0c.append(add("x0c", 4) if periodic else None)
+            if k < N:
+                if mid:
+                    XM.append(add("xm", 4))
+                    UM.append(add("um", nu))
+                if staged:
+                    XE.append(add("xe", 4))
+                    UE.append(add("ue", nu))
+        if not staged:
+            T = add("T", 1)
+            spring = add("spring", 2) if passive else None
+            Tk, Sk = [T] * (N + 1), [spring] * (N + 1)
+            XE, UE = X[1:], U[1:]
+        T, spring = Tk[0], Sk[0]
         w = ca.vertcat(*blocks)
         self.nw = off
-        p = ca.SX.sym("p", 5)  # speed, w1, w12, w_work, w_rate
-        V, w1, w12, w_work, w_rate = (p[i] for i in range(5))
-        h = T / N
 
-        def torques(x, u):
+        def torques(x, u, sp):
             if passive:
-                tau12 = spring[0] * (spring[1] - (x[0] + x[1]))
+                tau12 = sp[0] * (sp[1] - (x[0] + x[1]))
                 return ca.vertcat(U_SCALE * u[0], tau12)
             return U_SCALE * u
 
-        def point(x, u):
-            tau = torques(x, u)
+        def point(x, u, sp):
+            tau = torques(x, u, sp)
             a = dyn.forward_dynamics_act(x[:2], x[2:], tau)
             return tau, a, ca.vertcat(x[2:], a)
 
@@ -249,39 +275,56 @@ class _Builder:
             work = _smooth_pos(P1) + (0 if passive else _smooth_pos(P12))
             return ca.vertcat(tau[0] ** 2, tau[1] ** 2 if not passive else 0, work, L + w_work * work)
 
-        pts = [point(X[k], U[k]) for k in range(N + 1)]
-        mids = [point(XM[k], UM[k]) for k in range(N)] if mid else []
+        def glob(k):
+            both = ((Tk[k], not fix_T), (Sk[k], not fix_spring), (X0c[k] if staged else None, True))
+            return [z for z, var in both if z is not None and var]
+
+        pts = [point(X[k], U[k], Sk[k]) for k in range(N + 1)]
+        mids = [point(XM[k], UM[k], Sk[k]) for k in range(N)] if mid else []
+        ends = [point(XE[k], UE[k], Sk[k]) for k in range(N)] if staged else pts[1:]
         run_int = ca.SX.zeros(4)
         rate_int = ca.SX.zeros(1)
         for k in range(N):
+            if staged:
+                cons(ca.vertcat(X[k + 1], U[k + 1], *glob(k + 1)) - ca.vertcat(XE[k], UE[k], *glob(k)), 0.0, 0.0, "gap")
+                if k == 0 and periodic:
+                    cons(X0c[0] - X[0], 0.0, 0.0, "gap")
+                if k == 0 and fix_x0:
+                    cons(X[0] - p_x0, 0.0, 0.0, "boundary")
+            h = Tk[k] / N
             tau_k, a_k, f_k = pts[k]
-            tau_k1, a_k1, f_k1 = pts[k + 1]
+            tau_k1, a_k1, f_k1 = ends[k]
             if mid:
                 tau_m, a_m, f_m = mids[k]
-                d = self.scheme.defects(h, X[k], X[k + 1], f_k, f_k1, XM[k], f_m)
+                d = self.scheme.defects(h, X[k], XE[k], f_k, f_k1, XM[k], f_m)
                 cons(d[0], 0.0, 0.0, "defect")
             else:
-                d = self.scheme.defects(h, X[k], X[k + 1], f_k, f_k1)
+                d = self.scheme.defects(h, X[k], XE[k], f_k, f_k1)
             cons(d[-1], 0.0, 0.0, "defect")
             path(X[k], tau_k, a_k)
             if mid:
                 path(XM[k], tau_m, a_m)
-                run_int += self.scheme.quadrature(h, running(X[k], tau_k), running(X[k + 1], tau_k1), running(XM[k], tau_m))
+                run_int += self.scheme.quadrature(h, running(X[k], tau_k), running(XE[k], tau_k1), running(XM[k], tau_m))
                 rate_int += (ca.sumsqr(tau_m - tau_k) + ca.sumsqr(tau_k1 - tau_m)) / (h / 2)
             else:
-                run_int += self.scheme.quadrature(h, running(X[k], tau_k), running(X[k + 1], tau_k1))
+                run_int += self.scheme.quadrature(h, running(X[k], tau_k), running(XE[k], tau_k1))
                 rate_int += ca.sumsqr(tau_k1 - tau_k) / h
         path(X[N], pts[N][0], pts[N][1])
-        # Leg angle at the end (kick-out condition of a stance; free unless bounded per solve).
-        cons(X[N][0] + 0.5 * X[N][1], -ca.inf, ca.inf, "end_leg_angle")
+        if fix_xN:
+            cons(X[N] - p_xN, 0.0, 0.0, "boundary")
+        self.end_angle_row = None
+        if end_angle:
+            # Leg angle at the end: the kick-out condition of a stance (value per solve).
+            self.end_angle_row = len(lbg)
+            cons(X[N][0] + 0.5 * X[N][1], 0.0, 0.0, "end_leg_angle")
         if periodic:
-            hip0, hipN = dyn.hip_position(X[0][:2]), dyn.hip_position(X[N][:2])
-            cons(hip0 - hipN + ca.vertcat(V * T, 0.0), 0.0, 0.0, "periodic_hip_position")
-            cons(dyn.hip_velocity(X[0][:2], X[0][2:]) - dyn.hip_velocity(X[N][:2], X[N][2:]), 0.0, 0.0, "periodic_hip_velocity")
+            x0 = X0c[N] if staged else X[0]
+            hip0, hipN = dyn.hip_position(x0[:2]), dyn.hip_position(X[N][:2])
+            cons(hip0 - hipN + ca.vertcat(V * Tk[N], 0.0), 0.0, 0.0, "periodic_hip_position")
+            cons(dyn.hip_velocity(x0[:2], x0[2:]) - dyn.hip_velocity(X[N][:2], X[N][2:]), 0.0, 0.0, "periodic_hip_velocity")
         J = run_int[3] + w_rate * rate_int
         gg = ca.vertcat(*g)
         self.lbg, self.ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
-        self.end_angle_row = self.glabels.index("end_leg_angle")
         self.obj_scale = 1.0 / (U_SCALE**2)
         nlp = {"x": w, "p": p, "f": J * self.obj_scale, "g": gg}
         if opts.solver == "ipopt":
@@ -298,6 +341,7 @@ class _Builder:
         else:
             sopts = {
                 "structure_detection": "auto",
+                "equality": [bool(lo == hi) for lo, hi in zip(lbg, ubg)],
                 "expand": True,
                 "fatrop.tol": opts.tol,
                 "fatrop.max_iter": opts.max_iter,
@@ -320,25 +364,29 @@ class _Builder:
         for name in ("x", "xm"):
             for s in self.idx.get(name, []):
                 lbx[s.start + 1], ubx[s.start + 1] = o.knee_bounds_rad
-                # Rates bounded loosely: keeps the solver out of absurd regions, never active.
-                lbx[s.start + 2 : s.stop], ubx[s.start + 2 : s.stop] = -50.0, 50.0
         for name in ("u", "um"):
             for s in self.idx.get(name, []):
                 lbx[s], ubx[s] = -ul, ul
-        for s, xf in ((self.idx["x"][0], x0_fixed), (self.idx["x"][-1], xN_fixed)):
-            if xf is not None:
+        fix_x0, fix_xN, fix_T, fix_spring = self.fixed
+        for s, xf, by_cons in ((self.idx["x"][0], x0_fixed, fix_x0), (self.idx["x"][-1], xN_fixed, fix_xN)):
+            if xf is not None and not by_cons:
                 lbx[s], ubx[s] = xf, xf
-        sT = self.idx["T"][0]
-        lbx[sT], ubx[sT] = T_bounds
-        if self.passive:
-            ss = self.idx["spring"][0]
+            elif by_cons:
+                lbx[s.start + 1], ubx[s.start + 1] = -np.inf, np.inf
+                lbx[s.start + 2 : s.stop], ubx[s.start + 2 : s.stop] = -np.inf, np.inf
+        for sT in self.idx["T"]:
+            if not fix_T:
+                lbx[sT], ubx[sT] = T_bounds
+        for ss in self.idx["spring"] if self.passive else []:
+            if fix_spring:
+                continue
             if spring.optimize:
                 lbx[ss] = [spring.K_bounds_Nmprad[0], spring.theta12_0_bounds_rad[0]]
                 ubx[ss] = [spring.K_bounds_Nmprad[1], spring.theta12_0_bounds_rad[1]]
             else:
                 lbx[ss] = ubx[ss] = [spring.K_fix_Nmprad, spring.theta12_0_rad]
         lbg, ubg = self.lbg.copy(), self.ubg.copy()
-        if end_alpha is not None:
+        if self.end_angle_row is not None:
             lbg[self.end_angle_row] = ubg[self.end_angle_row] = end_alpha
         return lbx, ubx, lbg, ubg
 
@@ -361,18 +409,30 @@ class _Builder:
                 w0[s] = xm[k]
             for k, s in enumerate(self.idx["um"]):
                 w0[s] = um[k, : self.nu] / U_SCALE
-        w0[self.idx["T"][0]] = T0
-        if self.passive:
-            w0[self.idx["spring"][0]] = [spring.K_fix_Nmprad, spring.theta12_0_rad]
+        for sT in self.idx["T"]:
+            w0[sT] = T0
+        for ss in self.idx["spring"] if self.passive else []:
+            w0[ss] = [spring.K_fix_Nmprad, spring.theta12_0_rad]
+        for k, s in enumerate(self.idx.get("xe", [])):
+            w0[s] = xk[k + 1]
+        for k, s in enumerate(self.idx.get("ue", [])):
+            w0[s] = uk[k + 1, : self.nu] / U_SCALE
+        for s in self.idx.get("x0c", []):
+            w0[s] = xk[0]
         return w0
 
 
-def _builder(params: LegParameters, opts: PlanOptions, periodic: bool, passive: bool) -> tuple[_Builder, bool]:
-    key = (params, replace(opts, verbose=False) if not opts.verbose else opts, periodic, passive)
+def _builder(
+    params: LegParameters, opts: PlanOptions, periodic: bool, passive: bool, end_angle: bool = False,
+    fixed: tuple[bool, bool, bool, bool] = (False, False, False, False),
+) -> tuple[_Builder, bool]:
+    if opts.solver != "fatrop":
+        fixed = (False, False, False, False)
+    key = (params, opts, periodic, passive, end_angle, fixed)
     b = _CACHE.get(key)
     if b is not None:
         return b, True
-    b = _Builder(params, opts, periodic, passive)
+    b = _Builder(params, opts, periodic, passive, end_angle, fixed)
     if len(_CACHE) > 32:
         _CACHE.clear()
     _CACHE[key] = b
@@ -412,13 +472,13 @@ def _active(b: _Builder, wopt: np.ndarray, gopt: np.ndarray, lbx, ubx, lbg, ubg)
                     bump("knee_min" if at_lo else "knee_max")
                 else:
                     bump("rate_bound")
-    sT = b.idx["T"][0]
-    if lbx[sT][0] != ubx[sT][0]:
+    sT = b.idx["T"][0] if b.idx["T"] else None
+    if sT is not None and lbx[sT][0] != ubx[sT][0]:
         if wopt[sT][0] - lbx[sT][0] <= 1e-6:
             out["duration_min"] = 1
         elif ubx[sT][0] - wopt[sT][0] <= 1e-6:
             out["duration_max"] = 1
-    if b.passive and lbx[b.idx["spring"][0]][0] != ubx[b.idx["spring"][0]][0]:
+    if b.passive and b.idx["spring"] and lbx[b.idx["spring"][0]][0] != ubx[b.idx["spring"][0]][0]:
         ss = b.idx["spring"][0]
         for j, nm in zip(range(ss.start, ss.stop), ("K_fix", "theta12_0")):
             if wopt[j] - lbx[j] <= 1e-6 * max(1, abs(lbx[j])):
@@ -449,10 +509,13 @@ def _solve(
     if not (0 < lo <= hi and math.isfinite(hi)):
         raise PlanningError(f"duration: bounds must satisfy 0 < lower <= upper < inf, got {T_bounds!r}")
     say(f"building {kind} problem ({opts.transcription}, {opts.intervals} intervals, {opts.solver})")
-    b, cached = _builder(params, opts, periodic, spring is not None)
+    fixed = (x0_fixed is not None, xN_fixed is not None, lo == hi, spring is not None and not spring.optimize)
+    b, cached = _builder(params, opts, periodic, spring is not None, end_alpha is not None, fixed)
     lbx, ubx, lbg, ubg = b.bounds(x0_fixed, xN_fixed, T_bounds, spring, end_alpha)
     w0 = np.clip(b.initial(guess, min(max(T_guess, lo), hi), spring), lbx, ubx)
     pval = [speed_mps or 0.0, opts.w1, opts.w12, opts.w_work, opts.w_rate]
+    pval += list(x0_fixed if x0_fixed is not None else np.zeros(4)) + list(xN_fixed if xN_fixed is not None else np.zeros(4))
+    pval += [lo] + ([spring.K_fix_Nmprad, spring.theta12_0_rad] if spring is not None else [0.0, 0.0])
     say("solving")
     t0 = time.perf_counter()
     sol = b.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=pval)
@@ -460,9 +523,12 @@ def _solve(
     st = b.solver.stats()
     wopt = np.array(sol["x"]).ravel()
     gopt = np.array(sol["g"]).ravel()
-    status = str(st.get("return_status", "unknown"))
+    status = st.get("return_status", "unknown")
+    if not isinstance(status, str):  # fatrop reports a number; name it with CasADi's unified status
+        status = "Solve_Succeeded" if st.get("success") else f"{st.get('unified_return_status', 'failed')} (fatrop return {status})"
+
     iters = int(st.get("iter_count", -1))
-    defect_rows = np.array([lab == "defect" or lab.startswith("periodic") for lab in b.glabels])
+    defect_rows = np.array([lab in ("defect", "gap", "boundary") or lab.startswith("periodic") for lab in b.glabels])
     max_defect = float(np.max(np.abs(gopt[defect_rows]))) if defect_rows.any() else 0.0
     viol_lo = np.where(np.isfinite(lbg), lbg - gopt, 0.0)
     viol_hi = np.where(np.isfinite(ubg), gopt - ubg, 0.0)
@@ -470,7 +536,7 @@ def _solve(
     success = bool(st.get("success", False)) and max_defect < 1e-6 and max_viol < 1e-6
     tau, acc, tau_m, acc_m, run_int, rate_int, J = (np.array(z) for z in b.post(wopt, pval))
     N = b.N
-    T = float(wopt[b.idx["T"][0]][0])
+    T = float(wopt[b.idx["T"][0]][0]) if b.idx["T"] else lo
     X = np.array([wopt[s] for s in b.idx["x"]])
     XM = np.array([wopt[s] for s in b.idx.get("xm", [])]).reshape(-1, 4)
     run_int = run_int.ravel()
@@ -496,10 +562,10 @@ def _solve(
         )
     spring_out = None
     if spring is not None:
-        ss = b.idx["spring"][0]
+        Kv, thv = (wopt[b.idx["spring"][0]] if b.idx["spring"] else (spring.K_fix_Nmprad, spring.theta12_0_rad))
         spring_out = {
-            "K_fix_Nmprad": float(wopt[ss][0]),
-            "theta12_0_rad": float(wopt[ss][1]),
+            "K_fix_Nmprad": float(Kv),
+            "theta12_0_rad": float(thv),
             "optimized": bool(spring.optimize),
         }
     step_length = None
