@@ -234,11 +234,17 @@ def simulate_walk(
     status, message = "completed", f"walked {n_steps} steps"
     for k in range(n_steps):
         hip_x0 = foot_x + lc.hip_position_world_m(q[0], q[1], l)[0]
-        run = integrate_stance(
-            model, controller, q, v, control_rate_Hz=options.control_rate_Hz, substeps=options.substeps,
-            max_duration_s=options.max_stance_s, torque_limit_Nm=options.torque_limit_Nm, floor_m=options.floor_m,
-            min_leg_length_m=options.min_leg_length_m, t0_s=t0,
-        )
+        try:
+            run = integrate_stance(
+                model, controller, q, v, control_rate_Hz=options.control_rate_Hz, substeps=options.substeps,
+                max_duration_s=options.max_stance_s, torque_limit_Nm=options.torque_limit_Nm,
+                floor_m=options.floor_m, min_leg_length_m=options.min_leg_length_m, t0_s=t0,
+            )
+        except ValueError as exc:
+            if k == 0:
+                raise  # a bad first start state is the caller's input error
+            status, message = "leg_change_failed", f"step {k} cannot start from the leg change: {exc}"
+            break
         runs.append(run)
         feet.append(foot_x)
         q_end, v_end = run.q[-1], run.v[-1]
@@ -267,6 +273,11 @@ def simulate_walk(
             th1, th2, d1, d2 = leg_from_pendulum(new, l)
         except (ValueError, SingularPostureError) as exc:
             status, message = "leg_change_failed", f"leg change after step {k} (u_D = {u_D:.4f} rad): {exc}"
+            break
+        if not new.phi1_rad < 0.0:
+            status = "leg_change_failed"
+            message = (f"leg change after step {k}: u_D = {u_D:.4f} rad puts the new foot under or ahead of the hip "
+                       f"(phi_st = {new.phi1_rad:.4f} rad >= 0), so the next stance has no touch-down to mirror")
             break
         rec["pendulum_start_next"] = _pend_dict(new)
         hip_x_world = foot_x + end.r_m * math.sin(end.phi1_rad)

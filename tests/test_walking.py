@@ -94,3 +94,10 @@ def test_paper_passive_walk_completes(paper_model):
     tr = simulate_walk(paper_model, ctl, WalkOptions(steps=10, step_angle_rad=0.8, fixed_point="pendulum"))
     assert tr.success, tr.message
     assert np.all(tr.columns["tau12_Nm"] == 550.0 * (1.72 - tr.columns["theta12_rad"]))
+
+
+def test_foot_placed_under_the_hip_is_a_stated_failure(paper_model):
+    opts = WalkOptions(steps=4, step_angle_rad=0.05, step_poles=(0.9, 0.9))
+    tr = simulate_walk(paper_model, LegPDController(paper_model, REF), opts)
+    assert tr.status == "leg_change_failed" and "under or ahead of the hip" in tr.message
+    assert len(tr.steps) == 1 and tr.steps[0]["status"] == "kicked_out"
