@@ -156,3 +156,33 @@ def test_simulate_job_walks_with_the_walking_module():
     assert walk["success"] and walk["run_status"] == "completed" and walk["steps"] == 3
     assert walk["duration_s"] > 2.5 * one["duration_s"]  # three stances, each about as long as the first
     assert 0.7 < walk["mean_speed_mps"] < 1.1  # the hip keeps moving forward near v_ly_ref = 1 m/s
+
+
+def crash_or_square(scenario):
+    """A job for spawned workers (by import path): kills its own worker process above 1 m/s."""
+    import os as _os
+
+    v = scenario.stance.speed_mps
+    if v > 1.0:
+        _os._exit(3)  # as a segfault in a native library would
+    return {"v_squared_m2ps2": v * v}
+
+
+def test_a_case_that_kills_its_worker_is_an_error_row_and_the_rest_go_on(tmp_path):
+    job = f"{__name__}:crash_or_square"
+    st = expand_cases({"sweep": {"stance.speed_mps": [0.5, 0.6, 1.5, 0.7, 0.8, 0.9, 1.2]}}, "s.toml", job=job)
+    run = run_study(st, tmp_path, workers=2)
+    rows = list(csv.DictReader(open(tmp_path / "results.csv")))
+    assert [r["status"] for r in rows] == ["ok", "ok", "error", "ok", "ok", "ok", "error"]
+    assert "worker process died" in rows[2]["message"] and "worker process died" in rows[6]["message"]
+    for r in rows:
+        if r["status"] == "ok":  # the suspects rerun alone give the same numbers
+            assert float(r["v_squared_m2ps2"]) == float(r["stance.speed_mps"]) ** 2
+    assert run.counts == {"ok": 5, "failed": 0, "error": 2}
+
+
+def test_unknown_job_path_is_a_bad_problem():
+    from afo_opt.problem_file import ProblemFileError
+
+    with pytest.raises(ProblemFileError, match=r"job: cannot import job 'no_such_module:f'"):
+        expand_cases({}, "s.toml", job="no_such_module:f")

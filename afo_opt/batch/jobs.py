@@ -8,6 +8,9 @@ row with status ``error`` and the exception as its message. Jobs import their
 heavy modules inside the function, so that each worker process builds its
 own models.
 
+A job may also be named ``"package.module:function"`` (``--job``), to run
+one's own function on the workers.
+
 Built-in jobs:
 
 - ``simulate``: the scenario's stance (``walk.steps == 1``) or walk
@@ -57,11 +60,28 @@ def register_job(name: str) -> Callable[[JobFn], JobFn]:
 
 
 def get_job(name: str) -> JobFn:
-    """The job function of ``name`` (KeyError naming the known jobs otherwise)."""
-    try:
+    """The job function of ``name``: a registered name, or ``"package.module:function"``.
+
+    The import-path form lets a study run a user's own job on spawned or Dask
+    workers (each worker imports the module itself).
+
+    Raises:
+        KeyError: unknown name or unimportable path (the message names it).
+    """
+    if name in JOBS:
         return JOBS[name]
-    except KeyError:
-        raise KeyError(f"unknown job {name!r} (known: {', '.join(job_names())})") from None
+    if ":" in name:
+        import importlib
+
+        module, _, attr = name.partition(":")
+        try:
+            fn = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError, ValueError) as exc:
+            raise KeyError(f"cannot import job {name!r}: {type(exc).__name__}: {exc}") from None
+        if not callable(fn):
+            raise KeyError(f"job {name!r} is not callable")
+        return fn
+    raise KeyError(f"unknown job {name!r} (known: {', '.join(job_names())}, or package.module:function)")
 
 
 def job_names() -> list[str]:

@@ -118,41 +118,62 @@ def _run_inline(tasks: list[dict[str, Any]]) -> Iterator[list[CaseResult]]:
 
 
 def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseResult]]:
+    """Cases on a pool of spawned processes, at most ``2 * workers`` in flight.
+
+    A case that kills its worker breaks the whole pool, and the pool cannot say
+    which case did it: every case then in flight becomes a suspect and is rerun
+    alone in a fresh pool, so the culprit alone gets an ``error`` row and the
+    innocent cases their normal results.
+    """
     ctx = get_context("spawn")
-    pending = list(reversed(tasks))
-    window = 2 * workers
+
     def new_pool() -> ProcessPoolExecutor:
         return ProcessPoolExecutor(
             max_workers=workers, mp_context=ctx, initializer=_exit_with_parent, initargs=(os.getpid(),)
         )
 
+    pending = list(reversed(tasks))
+    suspects: list[dict[str, Any]] = []
+    window = 2 * workers
     pool = new_pool()
     inflight: dict[Future, dict[str, Any]] = {}
+    alone = False  # the case in flight runs by itself (a suspect)
     try:
-        while pending or inflight:
-            while pending and len(inflight) < window:
-                t = pending.pop()
-                inflight[pool.submit(run_case, t)] = t
+        while pending or suspects or inflight:
+            if suspects:
+                if not inflight:
+                    t = suspects.pop()
+                    inflight[pool.submit(run_case, t)] = t
+                    alone = True
+            else:
+                while pending and len(inflight) < window:
+                    t = pending.pop()
+                    inflight[pool.submit(run_case, t)] = t
+                    alone = False
             done, _ = wait(inflight, return_when=FIRST_COMPLETED)
             batch: list[CaseResult] = []
-            broken = False
+            crashed: list[dict[str, Any]] = []
             for fut in done:
                 t = inflight.pop(fut)
                 try:
                     batch.append(fut.result())
-                except BrokenProcessPool as exc:
-                    broken = True
-                    batch.append(CaseResult(t["index"], t["key"], "error", f"worker process died: {exc}"))
+                except BrokenProcessPool:
+                    crashed.append(t)
                 except Exception as exc:  # e.g. an unpicklable result
                     batch.append(CaseResult(t["index"], t["key"], "error", f"{type(exc).__name__}: {exc}"))
-            if broken:
-                # Every case of a broken pool fails; resubmit the innocent ones to a new pool.
-                for fut, t in list(inflight.items()):
-                    pending.append(t)
+            if crashed:
+                if alone and len(crashed) == 1 and not inflight:
+                    t = crashed[0]
+                    msg = "worker process died while running this case alone (crash in native code or exit?)"
+                    batch.append(CaseResult(t["index"], t["key"], "error", msg))
+                else:
+                    suspects.extend(crashed + list(inflight.values()))
+                    suspects.sort(key=lambda t: -t["index"])  # rerun in sweep order
                 inflight.clear()
                 pool.shutdown(wait=False, cancel_futures=True)
                 pool = new_pool()
-            yield batch
+            if batch:
+                yield batch
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
 
