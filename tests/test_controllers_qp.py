@@ -286,7 +286,7 @@ def test_active_limits_give_the_least_squares_best(limit, mu, unilateral, passiv
                 assert abs(cmd.tau12_Nm) <= limit * (1 + 1e-9)
         if mu is not None:
             Fx, Fy = MODEL.ground_reaction_N(q, v, MODEL.forward_dynamics(q, v, cmd.tau))
-            tol = 1e-8 * (1 + abs(Fx) + abs(Fy))  # OSQP feasibility is relative
+            tol = 1e-7 * (1 + abs(Fx) + abs(Fy))  # ADMM: feasible to its tolerance (micronewtons here)
             assert Fy >= -tol and abs(Fx) <= mu * Fy + tol
         np.testing.assert_allclose(cmd.tau, tau_bf, rtol=1e-6, atol=1e-5)
         active += cmd.saturated or ctrl.qp.grf_binding(ctrl._x)

@@ -54,14 +54,15 @@ __all__ = [
 FallbackMode = Literal["pd", "hold"]
 
 #: OSQP settings of the in-place solver: tight tolerances (torques agree with
-#: an exact active-set solve to ~1e-8 relative, see the tests), polishing, and
-#: an iteration cap so that a stalled tick costs at most about a millisecond
-#: and falls back (counted) instead of stalling the loop.
+#: an exact active-set solve to ~1e-8 relative, see the tests) and an iteration
+#: cap so that a stalled tick costs at most about a millisecond and falls back
+#: (counted) instead of stalling the loop. No polishing: measured, it costs a
+#: second factorisation per tick and, with the tiny torque regularisation
+#: below its ``delta``, makes the unconstrained solution *less* accurate.
 OSQP_SETTINGS = dict(
     eps_abs=1e-8,
     eps_rel=1e-8,
-    polishing=True,
-    polish_refine_iter=5,
+    polishing=False,
     warm_starting=True,
     verbose=False,
     max_iter=4000,
@@ -87,7 +88,7 @@ def available_qp_solvers() -> list[str]:
 def qpsolvers_options(name: str) -> dict[str, float]:
     """Tolerances passed to a qpsolvers back-end so that it is as exact as the in-place OSQP."""
     return {
-        "osqp": dict(eps_abs=1e-8, eps_rel=1e-8, polishing=True, polish_refine_iter=5, max_iter=4000, verbose=False),
+        "osqp": dict(eps_abs=1e-8, eps_rel=1e-8, polishing=False, max_iter=4000, verbose=False),
         "proxqp": dict(eps_abs=1e-10, eps_rel=0.0),
         "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10),
     }.get(name, {})
@@ -159,7 +160,6 @@ class QPController:
         self._saturations = 0
         self._rate_limited = 0
         self._grf_limited = 0
-        self._polish_failures = 0
         self._solve_time_sum = 0.0
         self._solve_time_max = 0.0
         self._iter_sum = 0
@@ -202,9 +202,8 @@ class QPController:
         if finite:
             qp.fill(q, v, ref, tau_prev, dt)
             t0 = time.perf_counter()
-            ok, status, iters, polished, obj = self._backend.solve(self._x)
+            ok, status, iters, obj = self._backend.solve(self._x)
             elapsed = time.perf_counter() - t0
-            self._polish_failures += not polished
         self._ticks += 1
         self._solve_time_sum += elapsed
         self._solve_time_max = max(self._solve_time_max, elapsed)
@@ -212,7 +211,11 @@ class QPController:
         x = self._x
         lim = self.torque_limit_Nm
         if ok:
-            tau1, tau12 = float(x[2]), float(x[3])
+            # ADMM is feasible to its tolerance (~1e-6 N m here): put the torques
+            # exactly in their box and the spring exactly on its law.
+            lo, hi = qp.tau_lo, qp.tau_hi
+            tau1 = min(max(float(x[2]), lo[0]), hi[0])
+            tau12 = qp.tau_pd[1] if self.passive is not None else min(max(float(x[3]), lo[1]), hi[1])
             objective = qp.objective(x) if obj is None else 2.0 * (obj + qp.r0_half)
         else:
             self._fallbacks += 1
@@ -231,8 +234,8 @@ class QPController:
             saturated = abs(tau1) >= lim - tol or (self.passive is None and abs(tau12) >= lim - tol)
             self._saturations += saturated
         if ok:
-            self._rate_limited += qp.rate_binding(tau1, tau12, 1e-6 * (1.0 + abs(tau1) + abs(tau12)))
-            self._grf_limited += qp.grf_binding(x)
+            self._rate_limited += bool(qp.rate_binding(tau1, tau12, 1e-6 * (1.0 + abs(tau1) + abs(tau12))))
+            self._grf_limited += bool(qp.grf_binding(x))
         self._tau[0], self._tau[1] = tau1, tau12
         self._t_last = t_s
         return Command(
@@ -248,7 +251,6 @@ class QPController:
             "qp_saturations": self._saturations,
             "qp_rate_limited": self._rate_limited,
             "qp_grf_limited": self._grf_limited,
-            "qp_polish_failures": self._polish_failures,
             "qp_mean_solve_us": 1e6 * self._solve_time_sum / n,
             "qp_max_solve_us": 1e6 * self._solve_time_max,
             "qp_mean_iterations": self._iter_sum / n,
@@ -288,7 +290,7 @@ class _OSQPInPlace:
         # Same start every stance, so that runs are reproducible whatever came before.
         self.solver.warm_start(x=np.zeros(N_VAR), y=np.zeros(N_ROW))
 
-    def solve(self, out: np.ndarray) -> tuple[bool, str, int, bool, float | None]:
+    def solve(self, out: np.ndarray) -> tuple[bool, str, int, float | None]:
         qp = self.qp
         self._clip_bounds()
         Px, Ax = qp.Px(), qp.Ax()
@@ -305,12 +307,11 @@ class _OSQPInPlace:
                 res = self.solver.solve(raise_error=False)
                 info, x = res.info, res.x
         except (ValueError, RuntimeError) as exc:  # OSQP rejects the data (e.g. l > u)
-            return False, f"osqp_error: {exc}", 0, True, None
+            return False, f"osqp_error: {exc}", 0, None
         ok = info.status_val == self.SOLVED and math.isfinite(x[0] + x[1] + x[2] + x[3])
         if ok:
             out[:] = x
-        polished = info.status_polish == 1 or not ok
-        return ok, "solved" if ok else str(info.status), int(info.iter), polished, float(info.obj_val)
+        return ok, "solved" if ok else str(info.status), int(info.iter), float(info.obj_val)
 
 
 class _QPSolversPerCall:
@@ -328,7 +329,7 @@ class _QPSolversPerCall:
     def reset(self) -> None:
         pass
 
-    def solve(self, out: np.ndarray) -> tuple[bool, str, int, bool, float | None]:
+    def solve(self, out: np.ndarray) -> tuple[bool, str, int, float | None]:
         problem = self.qp.qpsolvers_problem()
         if self.sparse:
             import scipy.sparse as sp
@@ -340,11 +341,11 @@ class _QPSolversPerCall:
         try:
             sol = self.qpsolvers.solve_problem(problem, solver=self.name, **self.options)
         except Exception as exc:  # a back-end that raises is a failed tick, counted, not a crash
-            return False, f"{self.name}_error: {exc}", 0, True, None
+            return False, f"{self.name}_error: {exc}", 0, None
         ok = bool(sol.found) and sol.x is not None and bool(np.all(np.isfinite(sol.x)))
         if ok:
             out[:] = sol.x
-        return ok, "solved" if ok else f"{self.name}_failed", 0, True, None
+        return ok, "solved" if ok else f"{self.name}_failed", 0, None
 
 
 def controller_from_scenario(model: LegModel, scenario, reference: Reference, *, passive: bool = False) -> QPController:

@@ -232,9 +232,7 @@ class TickQP:
         # Ground reaction F = G ddq + f0 (momentum rate minus gravity).
         l4, u5, u6 = -INF, INF, INF
         if self.grf_enabled:
-            Jc = pin.jacobianCenterOfMass(model, data, q, False)
-            j00, j01 = Jc[0, 0], Jc[0, 1]
-            j10, j11 = Jc[1, 0], Jc[1, 1]
+            j00, j01, j10, j11 = pin.jacobianCenterOfMass(model, data, q, False).ravel()[:4].tolist()
             pin.centerOfMass(model, data, q, v, self._zero_v)
             acx, acy = data.acom[0][:2].tolist()
             mt = self.total_mass_kg
