@@ -76,15 +76,15 @@ class TickQP:
     """Preallocated matrices of the tracking QP, refilled each tick by :meth:`fill`.
 
     Attributes (filled by :meth:`fill`):
-        P: Dense symmetric 4x4 Hessian.
+        Px_vals, Ax_vals: Values of ``P`` (upper triangle) and ``A`` on their
+            fixed patterns, CSC order (what OSQP is updated with); the dense
+            ``P`` (4x4) and ``A`` (7x4) are properties built from them.
         qv: Linear term (4).
-        A: Dense 7x4 constraint matrix (zeros outside the fixed pattern).
         l, u: Constraint bounds (7), ``+-inf`` where a row is inactive.
-        tau_pd: The paper PD torques ``J_leg^T f_PD`` (N m); in the passive
-            variant ``tau12`` is the spring torque instead.
-        a_des: Commanded leg-frame acceleration (m/s^2).
-        b_l: Drift ``J_leg_dot (dtheta1, dtheta12)`` of the leg acceleration (m/s^2).
-        A_l: ``d a_l / d ddq`` (2x2).
+        tau_pd: The paper PD torques ``[tau1, tau12] = J_leg^T f_PD`` (N m); in
+            the passive variant ``tau12`` is the spring torque instead.
+        a_des, b_l, A_l: (properties) commanded leg-frame acceleration, its
+            drift ``J_leg_dot (dtheta1, dtheta12)`` (m/s^2) and ``d a_l / d ddq``.
         tau_lo, tau_hi: The torque box after the rate limit (N m).
     """
 
