@@ -76,9 +76,11 @@ def main() -> None:
             run = simulate_scenario(sc, kind, steps, model=model)
             wall = time.perf_counter() - t0
             what = "stance" if steps == 1 else f"walk of {steps} steps"
+            tick = med["qp  OSQP in place" if kind == "qp" else "pd (paper eq 11-12)"]
+            share = run.counters["ticks"] * tick * 1e-6 / wall
             print(
                 f"simulator, {kind:3s} at 1 kHz, {what:18s}: {run.duration_s:.2f} s simulated in {wall:.2f} s "
-                f"-> real-time factor {run.duration_s / wall:.1f} ({run.status})"
+                f"-> real-time factor {run.duration_s / wall:.1f} ({run.status}; controller ~{100 * share:.0f}% of it)"
             )
 
 
