@@ -138,18 +138,30 @@ def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseR
     pool = new_pool()
     inflight: dict[Future, dict[str, Any]] = {}
     alone = False  # the case in flight runs by itself (a suspect)
+
+    def submit(queue: list[dict[str, Any]]) -> bool:
+        nonlocal pool
+        t = queue.pop()
+        try:
+            inflight[pool.submit(run_case, t)] = t
+            return True
+        except BrokenProcessPool:  # broke since the last wait: its futures will say so
+            queue.append(t)
+            if not inflight:
+                pool.shutdown(wait=False, cancel_futures=True)
+                pool = new_pool()
+            return False
+
     try:
         while pending or suspects or inflight:
             if suspects:
-                if not inflight:
-                    t = suspects.pop()
-                    inflight[pool.submit(run_case, t)] = t
+                if not inflight and submit(suspects):
                     alone = True
             else:
-                while pending and len(inflight) < window:
-                    t = pending.pop()
-                    inflight[pool.submit(run_case, t)] = t
+                while pending and len(inflight) < window and submit(pending):
                     alone = False
+            if not inflight:
+                continue
             done, _ = wait(inflight, return_when=FIRST_COMPLETED)
             batch: list[CaseResult] = []
             crashed: list[dict[str, Any]] = []
