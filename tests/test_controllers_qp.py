@@ -119,7 +119,7 @@ def test_unconstrained_qp_realises_the_commanded_acceleration(torque_reg):
         ddq = MODEL.forward_dynamics(q, v, cmd.tau)  # the real plant under the QP's torques
         fx, fy = pd_force(q, v, REF.sample(0.0))
         a_des = np.array([fx, fy]) / P.m0_kg
-        # torque_reg = 1e-8 trades at most ~1e-5 m/s^2 of tracking for torque (accelerations ~100 m/s^2).
+        # torque_reg = 1e-8 trades ~1e-5 of the commanded acceleration for torque (measured 3e-3 m/s^2 at most).
         tol = 1e-6 if torque_reg == 0.0 else 1e-4
         np.testing.assert_allclose(leg_accel_fd(q, v, ddq), a_des, atol=tol * (1 + np.abs(a_des).max()))
 
