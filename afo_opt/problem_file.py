@@ -399,6 +399,7 @@ class QPSection(_Section):
     reference_mode: Literal["leg-accel", "paper-force"] = "leg-accel"
     solver: str = "osqp"
     fallback: Literal["pd", "hold"] = "pd"
+    retry_solver: str | None = None  # e.g. "daqp": re-solve a tick OSQP did not solve, before the fallback
 
     @field_validator("w_lx_s4pm2", "w_ly_s4pm2", "torque_reg")
     @classmethod

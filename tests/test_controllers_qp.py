@@ -294,6 +294,24 @@ def test_active_limits_give_the_least_squares_best(limit, mu, unilateral, passiv
     assert ctrl.stats()["qp_fallbacks"] == infeasible + stalled and infeasible <= 5 and stalled <= 1
 
 
+def test_retry_solver_rescues_the_ticks_osqp_does_not_solve():
+    rng = np.random.default_rng(6)  # the states of the limit test: OSQP stalls on some cold jumps
+    kw = dict(torque_limit_Nm=150.0, mu=0.6, unilateral=True)
+    plain, rescued = QPController(MODEL, REF, **kw), QPController(MODEL, REF, retry_solver="daqp", **kw)
+    for k in range(60):
+        q, v = random_state(rng)
+        plain.command(1e-3 * k, q, v)
+        cmd = rescued.command(1e-3 * k, q, v)
+        tau_bf, _ = brute_force(q, v, REF.sample(0.0), limit=150.0, mu=0.6, unilateral=True)
+        assert bool(cmd.info["fallback"]) == (tau_bf is None)
+        if tau_bf is not None:
+            np.testing.assert_allclose(cmd.tau, tau_bf, rtol=1e-6, atol=1e-5)
+    st = rescued.stats()
+    assert plain.stats()["qp_fallbacks"] >= 1  # without the retry these ticks fell back
+    assert st["qp_retries"] >= plain.stats()["qp_fallbacks"] - st["qp_fallbacks"] >= 1
+    assert st["qp_retry_successes"] == st["qp_retries"] - st["qp_fallbacks"]
+
+
 def test_qp_passive_is_well_posed_where_eq15_is_singular():
     # A state with the velocity tracked (v_ly = v_ly_ref, v_lx = 0): E2's denominator is zero.
     th2, v_ref, K_fix, th12_0 = 0.5, 1.0, 550.0, 1.7

@@ -112,6 +112,9 @@ class QPController:
         reference_mode: ``"leg-accel"`` (track ``a_ff + f_PD/m0``) or ``"paper-force"``
             (track the paper PD torque ``J_leg^T f_PD`` plus any planned ``tau_ff``).
         fallback: ``"pd"`` (clipped paper PD) or ``"hold"`` (previous torque).
+        retry_solver: A qpsolvers back-end (e.g. ``"daqp"``, active set: exact, and
+            exact about infeasibility) that re-solves a tick the main solver did
+            not solve, before the fallback; None: fall back at once.
         name: Controller name (default ``qp`` / ``qp-passive``).
     """
 
@@ -132,6 +135,7 @@ class QPController:
         solver: str = "osqp",
         reference_mode: ReferenceMode = "leg-accel",
         fallback: FallbackMode = "pd",
+        retry_solver: str | None = None,
         name: str | None = None,
     ) -> None:
         if fallback not in ("pd", "hold"):
@@ -151,6 +155,9 @@ class QPController:
         self.limited_actuators = (True, passive is None)
         self.solver_name = solver
         self._backend = self._make_backend(solver)
+        self._retry = None if retry_solver is None else self._make_backend(retry_solver)
+        self._retries = 0
+        self._retry_successes = 0
         self._x = np.zeros(N_VAR)
         self._tau = np.zeros(2)
         self._t_last: float | None = None
@@ -203,6 +210,11 @@ class QPController:
             qp.fill(q, v, ref, tau_prev, dt)
             t0 = time.perf_counter()
             ok, status, iters, obj = self._backend.solve(self._x)
+            if not ok and self._retry is not None:
+                self._retries += 1
+                ok, status2, _, obj = self._retry.solve(self._x)
+                self._retry_successes += ok
+                status = status2 if ok else f"{status}; retry: {status2}"
             elapsed = time.perf_counter() - t0
         self._ticks += 1
         self._solve_time_sum += elapsed
@@ -251,6 +263,8 @@ class QPController:
             "qp_saturations": self._saturations,
             "qp_rate_limited": self._rate_limited,
             "qp_grf_limited": self._grf_limited,
+            "qp_retries": self._retries,
+            "qp_retry_successes": self._retry_successes,
             "qp_mean_solve_us": 1e6 * self._solve_time_sum / n,
             "qp_max_solve_us": 1e6 * self._solve_time_max,
             "qp_mean_iterations": self._iter_sum / n,
@@ -364,5 +378,5 @@ def controller_from_scenario(model: LegModel, scenario, reference: Reference, *,
         model, reference, omega_radps=scenario.stance.omega_radps, torque_limit_Nm=scenario.stance.torque_limit_Nm,
         torque_rate_limit_Nmps=s.torque_rate_limit_Nmps, mu=mu, unilateral=s.unilateral, w_lx=s.w_lx_s4pm2,
         w_ly=s.w_ly_s4pm2, torque_reg=s.torque_reg, passive=spring, solver=s.solver,
-        reference_mode=s.reference_mode, fallback=s.fallback,
+        reference_mode=s.reference_mode, fallback=s.fallback, retry_solver=s.retry_solver,
     )  # fmt: skip
