@@ -186,3 +186,12 @@ def test_unknown_job_path_is_a_bad_problem():
 
     with pytest.raises(ProblemFileError, match=r"job: cannot import job 'no_such_module:f'"):
         expand_cases({}, "s.toml", job="no_such_module:f")
+
+
+def test_compare_job_rows_agree_with_the_simulate_job():
+    base = {"stance": {"torque_limit_Nm": 200.0}, "controller": {"theta12_0_rad": 1.72}}
+    row = get_job("compare")(parse_problem(base))
+    for kind in ("pd", "passive"):
+        sim = get_job("simulate")(parse_problem({**base, "controller": {"theta12_0_rad": 1.72, "kind": kind}}))
+        for name in ("mean_speed_mps", "rms_v_ly_error_mps", "peak_tau1_Nm", "active_positive_work_per_step_J"):
+            assert row[f"{kind}.{name}"] == sim[name], (kind, name)  # one metrics function, same run

@@ -26,9 +26,8 @@ Built-in jobs:
   ``stance.max_duration_s`` by an adaptive Runge-Kutta method; its energy drift
   checks the integration (the system is conservative).
 
-Until ``afo_opt.metrics`` exists, :func:`trajectory_metrics` computes a few
-metrics here (mean speed, RMS ``v_ly`` error, peak torques); the comparison's
-metrics function should replace it.
+Trajectory metrics come from :func:`afo_opt.metrics.compute_metrics`, the
+function ``compare`` uses too.
 """
 
 from __future__ import annotations
@@ -38,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["JOBS", "JobUnavailable", "register_job", "get_job", "job_names", "trajectory_metrics"]
+__all__ = ["JOBS", "JobUnavailable", "register_job", "get_job", "job_names"]
 
 JobFn = Callable[[Any], dict[str, Any]]
 
@@ -172,50 +171,24 @@ def drop_job(scenario: Any) -> dict[str, Any]:
 # Library jobs: simulate, plan, compare.
 
 
-def trajectory_metrics(columns: dict[str, np.ndarray], speed_ref_mps: float) -> dict[str, float]:
-    """A few metrics of a trajectory's columns (stand-in for ``afo_opt.metrics``).
-
-    Mean forward hip speed, RMS tangential speed error against the reference,
-    peak actuator torques, and the actuator effort ``integral(tau1^2 + tau12^2) dt``.
-    """
-    t = np.asarray(columns["t_s"], dtype=float)
-    out: dict[str, float] = {"duration_s": float(t[-1] - t[0]) if t.size else 0.0}
-    if t.size >= 2 and t[-1] > t[0]:
-        hip_x = np.asarray(columns["hip_x_m"], dtype=float)
-        out["mean_speed_mps"] = float((hip_x[-1] - hip_x[0]) / (t[-1] - t[0]))
-        err = np.asarray(columns["v_ly_mps"], dtype=float) - speed_ref_mps
-        out["rms_v_ly_error_mps"] = float(math.sqrt(np.trapezoid(err**2, t) / (t[-1] - t[0])))
-        tau1 = np.asarray(columns["tau1_Nm"], dtype=float)
-        tau12 = np.asarray(columns["tau12_Nm"], dtype=float)
-        out["effort_Nm2s"] = float(np.trapezoid(tau1**2 + tau12**2, t))
-        out["peak_tau1_Nm"] = float(np.max(np.abs(tau1)))
-        out["peak_tau12_Nm"] = float(np.max(np.abs(tau12)))
-    return out
-
-
-def _controller_for(scenario: Any, model: Any, reference: Any) -> Any:
-    """The scenario's stance controller (the factory when it exists, else the paper's PD)."""
-    try:
-        from ..controllers.factory import make_controller
-    except ImportError:
-        make_controller = None
-    if make_controller is not None:
-        return make_controller(scenario.controller.kind, model, scenario, reference=reference)
-    if scenario.controller.kind != "pd":
-        raise JobUnavailable(f"controller {scenario.controller.kind!r} needs afo_opt.controllers.factory (not available)")
-    from ..controllers.pd import LegPDController
-
-    return LegPDController(model, reference, omega_radps=scenario.stance.omega_radps)
-
-
 def _actuation(kind: str) -> str:
-    return {"passive": "passive-spring", "qp-passive": "passive-spring", "cartesian": "joint"}.get(kind, "mono-bi")
+    try:  # the comparison's table, so that batch and compare count work alike
+        from ..compare import ACTUATION
+
+        return ACTUATION[kind]
+    except (ImportError, KeyError):
+        return {"passive": "passive-spring", "qp-passive": "passive-spring", "cartesian": "joint"}.get(kind, "mono-bi")
 
 
 def _run_metrics(traj: Any, scenario: Any, params: Any) -> dict[str, Any]:
     """Metrics of a trajectory by :func:`afo_opt.metrics.compute_metrics` (the one shared function)."""
+    import inspect
+
     from ..metrics import compute_metrics
 
+    extra: dict[str, Any] = {}
+    if "weight_N" in inspect.signature(compute_metrics).parameters:
+        extra["weight_N"] = params.total_mass_kg * params.g_mps2  # as compare passes it
     m = compute_metrics(
         traj.columns,
         speed_ref_mps=scenario.stance.speed_mps,
@@ -226,6 +199,7 @@ def _run_metrics(traj: Any, scenario: Any, params: Any) -> dict[str, Any]:
         status=traj.status,
         message=traj.message,
         counters=traj.counters,
+        **extra,
     )
     row = m.as_row()
     row["run_status"] = row.pop("status")
@@ -234,30 +208,15 @@ def _run_metrics(traj: Any, scenario: Any, params: Any) -> dict[str, Any]:
 
 @register_job("simulate")
 def simulate_job(scenario: Any) -> dict[str, Any]:
-    """The scenario's stance (``walk.steps == 1``) or walk, with its controller."""
-    from ..controllers.base import ConstantSpeedReference
-    from ..model import LegModel
-    from ..simulate import simulate_stance
+    """The scenario's stance (``walk.steps == 1``) or walk, with its controller.
 
-    params = scenario.leg_params()
-    model = LegModel.from_params(params)
-    s, st = scenario.start, scenario.stance
-    q0 = np.array([s.theta1_rad, s.theta2_rad])
-    v0 = np.array([s.dtheta1_radps, s.dtheta12_radps - s.dtheta1_radps])
-    reference = ConstantSpeedReference(params.lm_ref_m, st.speed_mps)
-    controller = _controller_for(scenario, model, reference)
-    if scenario.walk.steps > 1:
-        try:
-            from ..walking import simulate_walk
-        except ImportError:
-            raise JobUnavailable("walks (walk.steps > 1) need afo_opt.walking (not available)") from None
-        traj = simulate_walk(model, controller, scenario, q0=q0, v0=v0, reference=reference)
-    else:
-        traj = simulate_stance(
-            model, controller, q0, v0, reference=reference, control_rate_Hz=st.control_rate_Hz,
-            max_duration_s=st.max_duration_s, torque_limit_Nm=st.torque_limit_Nm,
-        )  # fmt: skip
-    return _run_metrics(traj, scenario, params)
+    Runs :func:`afo_opt.walking.simulate_scenario`, the one entry point the
+    ``simulate`` and ``reproduce`` commands share.
+    """
+    from ..walking import simulate_scenario
+
+    traj = simulate_scenario(scenario)
+    return _run_metrics(traj, scenario, scenario.leg_params())
 
 
 @register_job("plan")
@@ -287,9 +246,13 @@ def plan_job(scenario: Any) -> dict[str, Any]:
 
 @register_job("compare")
 def compare_job(scenario: Any) -> dict[str, Any]:
-    """Controller comparison (needs ``afo_opt.compare``)."""
+    """Every controller variant on the scenario (:func:`afo_opt.compare.compare_scenario`).
+
+    One row per case with ``<variant>.<metric>`` columns; ``success`` only when
+    every variant succeeded.
+    """
     try:
-        from ..compare import compare_scenario  # type: ignore[attr-defined]
+        from ..compare import compare_scenario
     except ImportError:
-        raise JobUnavailable("the compare job needs afo_opt.compare (not available yet)") from None
-    return dict(compare_scenario(scenario))
+        raise JobUnavailable("the compare job needs afo_opt.compare (not available)") from None
+    return dict(compare_scenario(scenario).as_row())

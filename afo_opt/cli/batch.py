@@ -12,7 +12,7 @@ from ._app import EXIT_BAD_INPUT, EXIT_FAILED, app, console, err_console, fail
 
 @app.command()
 def batch(
-    problem: Path = typer.Argument(..., help="Problem file (TOML) with an optional [sweep] section."),
+    problem: Path = typer.Argument(..., metavar="FILE", help="Problem file (TOML), usually with a sweep section."),
     out: Path = typer.Option(..., "--out", "-o", help="Report directory (results.csv, summary.json); reruns resume."),
     workers: Optional[int] = typer.Option(
         None, "--workers", "-j", help="Local worker processes (default: CPU count; 0 = in this process)."
@@ -21,7 +21,7 @@ def batch(
         None, "--scheduler", help="Dask scheduler address (tcp://host:8786); default $AFO_OPT_DASK_SCHEDULER."
     ),
     job: Optional[str] = typer.Option(
-        None, "--job", help="Override the file's job: simulate, plan, compare, statics or drop."
+        None, "--job", help="Override the file's job: simulate, plan, compare, statics, drop or package.module:function."
     ),
     retry_failed: bool = typer.Option(False, "--retry-failed", help="Rerun cases recorded as failed or error."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
