@@ -195,7 +195,13 @@ class CasadiLegDynamics:
             cols.append(rnea_sx(model, q, zero, e, with_gravity=False)[0])
         M = ca.horzcat(*cols)
         M = 0.5 * (M + M.T)
-        acc = ca.solve(M, T - h)
+        if nv == 2:
+            # Closed-form 2x2 inverse: fewer operations than the symbolic QR of ca.solve.
+            b = T - h
+            det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+            acc = ca.vertcat(M[1, 1] * b[0] - M[0, 1] * b[1], M[0, 0] * b[1] - M[1, 0] * b[0]) / det
+        else:
+            acc = ca.solve(M, T - h)
         # Ground reaction: the force the universe transmits to each root joint's subtree, in the world.
         grf = ca.SX.zeros(3)
         for i in range(1, model.njoints):

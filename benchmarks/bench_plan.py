@@ -1,0 +1,167 @@
+"""Planning benchmark: stance-1.0, the 1.0 m/s periodic step and the spring co-design.
+
+Prints medians (after a warm-up) side by side with the same stance-1.0 problem
+written in rockit (``rockit-meco``, a peer users would pick: its direct
+collocation, and its multiple shooting, both on IPOPT), and the whole-process
+time of ``afo-opt plan --speed 1.0``. Each solve starts from the same kinematic
+guess; build (symbolic problem + solver creation) is reported apart from the solve.
+
+Usage::
+
+    python benchmarks/bench_plan.py [--repeat 9] [--quick]
+
+``solve`` is the wall time of the solver call alone (what ``Plan.solve_time_s``
+reports); ``call`` is the whole library call from a warm cache (guess, solve,
+packaging of the Plan). Code generation (CasADi C + gcc) was measured apart
+(docs/planning.md): compiling the 9 MB of C of the periodic step takes ~90 s
+with gcc -O1/-O2 for a ~20 % faster solve, so it is not used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from afo_opt.dynamics_casadi import CasadiLegDynamics  # noqa: E402
+from afo_opt.model import LegModel  # noqa: E402
+from afo_opt.planning import PlanOptions, SpringSpec, plan_periodic_step, stance_1_0  # noqa: E402
+from afo_opt.planning.guess import kinematic_guess  # noqa: E402
+from afo_opt.planning.scenario import plan_from_scenario  # noqa: E402
+from afo_opt.problem_file import load_problem  # noqa: E402
+
+
+def med(xs):
+    return statistics.median(xs)
+
+
+def p99(xs):
+    return float(np.percentile(xs, 99))
+
+
+def time_ours(fn, repeat):
+    fn()  # warm-up (builds and caches the problem)
+    solve, call, plan = [], [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        plan = fn()
+        call.append(time.perf_counter() - t)
+        solve.append(plan.solve_time_s)
+    return plan, solve, call
+
+
+def rockit_stance(method: str, repeat: int):
+    import casadi as ca
+    from rockit import DirectCollocation, MultipleShooting, Ocp
+
+    leg = LegModel.from_params()
+    dyn = CasadiLegDynamics.from_model(leg)
+    start, end, T = stance_1_0()
+    N = 50
+    t0 = time.perf_counter()
+    ocp = Ocp(T=T)
+    q = ocp.state(2)
+    v = ocp.state(2)
+    tau = ocp.control(2)
+    ocp.set_der(q, v)
+    ocp.set_der(v, dyn.forward_dynamics_act(q, v, tau))
+    ocp.subject_to(ocp.at_t0(ca.vertcat(q, v)) == start.x)
+    ocp.subject_to(ocp.at_tf(ca.vertcat(q, v)) == end.x)
+    ocp.subject_to(-300 <= (tau <= 300))
+    ocp.add_objective(ocp.integral(ca.sumsqr(tau)))
+    ocp.solver("ipopt", {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-8})
+    if method == "collocation":
+        ocp.method(DirectCollocation(N=N, degree=3, scheme="radau"))
+    else:
+        ocp.method(MultipleShooting(N=N, M=1, intg="rk"))
+    # The same kinematic guess as ours, on rockit's control grid.
+    lm = 2 * 0.4 * math.cos(0.2)
+    g = kinematic_guess(leg, T, start.alpha_rad, end.alpha_rad, lm, lm)
+    # (rockit 0.6.7's DirectCollocation fails on numeric initial matrices, NameError 'kron', so the
+    # guess goes in as expressions of ocp.t: exact for q and v, a degree-8 fit of the torques.)
+    xk, uk = g.at(g.t_s)
+    ocp.set_initial(q, ca.vertcat(*[float(xk[0, i]) + float((xk[-1, i] - xk[0, i]) / T) * ocp.t for i in range(2)]))
+    ocp.set_initial(v, ca.DM(xk[0, 2:]))
+    fits = [np.polyfit(g.t_s, uk[:, i], 8) for i in range(2)]
+    ocp.set_initial(tau, ca.vertcat(*[sum(float(c) * ocp.t ** (8 - j) for j, c in enumerate(f)) for f in fits]))
+    sol = ocp.solve()
+    build_first = time.perf_counter() - t0
+    walls, internal = [], []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        sol = ocp.solve()
+        walls.append(time.perf_counter() - t)
+        internal.append(sol.stats.get("t_wall_total", sol.stats.get("t_wall_solver", walls[-1])))
+    J = float(sol.sol.sol.value(sol.sol.opti_wrapper.f))
+    return {"J": J, "iters": sol.stats["iter_count"], "solve": internal, "call": walls, "build": build_first}
+
+
+def whole_process(repeat: int):
+    times = []
+    with tempfile.TemporaryDirectory() as d:
+        for _ in range(repeat):
+            t = time.perf_counter()
+            r = subprocess.run([sys.executable, "-m", "afo_opt.cli", "plan", "--speed", "1.0", "--out", str(Path(d) / "p")],
+                               capture_output=True, text=True, cwd=d)  # fmt: skip
+            times.append(time.perf_counter() - t)
+            if r.returncode != 0:
+                raise SystemExit(f"afo-opt plan failed: {r.stderr.strip()}")
+    return times
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=9)
+    ap.add_argument("--quick", action="store_true", help="fewer repeats, no rockit multiple shooting")
+    args = ap.parse_args()
+    rep = 3 if args.quick else args.repeat
+    sc = load_problem(ROOT / "problems" / "stance-1.0.toml")
+    rows = []
+
+    def row(name, J, iters, solve, call, build=None):
+        rows.append((name, J, iters, med(solve) * 1e3, p99(solve) * 1e3, med(call) * 1e3, None if build is None else build * 1e3))
+
+    for solver in ("fatrop", "ipopt"):
+        for tr in ("hermite-simpson", "trapezoidal"):
+            t = time.perf_counter()
+            plan_from_scenario(sc, solver=solver, transcription=tr)
+            build = time.perf_counter() - t
+            p, s, c = time_ours(lambda: plan_from_scenario(sc, solver=solver, transcription=tr), rep)
+            row(f"stance-1.0 afo-opt {tr} {solver}", p.objective, p.iterations, s, c, build)
+    for method in ("collocation",) + (() if args.quick else ("shooting",)):
+        r = rockit_stance(method, rep)
+        row(f"stance-1.0 rockit {'DirectCollocation radau3' if method == 'collocation' else 'MultipleShooting rk4'} ipopt", r["J"], r["iters"], r["solve"], r["call"], r["build"])
+    for solver in ("ipopt", "fatrop"):
+        o = PlanOptions(solver=solver)
+        p, s, c = time_ours(lambda: plan_periodic_step(speed_mps=1.0, options=o), rep)
+        row(f"periodic step 1.0 m/s {solver} (T={p.duration_s:.3f} s)", p.objective, p.iterations, s, c)
+        p, s, c = time_ours(lambda: plan_periodic_step(speed_mps=1.0, step_time_s=0.6, options=o, spring=SpringSpec(optimize=True)), rep)
+        row(f"co-design K, theta12_0, T=0.6 s {solver} (K={p.spring['K_fix_Nmprad']:.0f})", p.objective, p.iterations, s, c)
+        p, s, c = time_ours(lambda: plan_periodic_step(speed_mps=1.0, step_time_s=0.6, options=o, spring=SpringSpec()), rep)
+        row(f"passive paper spring, T=0.6 s {solver}", p.objective, p.iterations, s, c)
+
+    print(f"{'problem':62s} {'objective':>12s} {'iter':>5s} {'solve med':>10s} {'p99':>8s} {'call med':>9s} {'build':>8s}  [ms]")
+    for name, J, it, s, sp, c, b in rows:
+        print(f"{name:62s} {J:12.6g} {it:5d} {s:10.2f} {sp:8.2f} {c:9.2f} {'' if b is None else f'{b:8.0f}'}")
+    by = {r[0]: r for r in rows}
+    ours = by["stance-1.0 afo-opt hermite-simpson fatrop"]
+    ours_ip = by["stance-1.0 afo-opt hermite-simpson ipopt"]
+    rk = by["stance-1.0 rockit DirectCollocation radau3 ipopt"]
+    print(f"\nstance-1.0 speed-up vs rockit DirectCollocation (solver time): fatrop HS {rk[3] / ours[3]:.1f}x, "
+          f"IPOPT HS {rk[3] / ours_ip[3]:.1f}x; (whole call): fatrop HS {rk[5] / ours[5]:.1f}x, IPOPT HS {rk[5] / ours_ip[5]:.1f}x")  # fmt: skip
+    wp = whole_process(2 if args.quick else 5)
+    print(f"whole process `afo-opt plan --speed 1.0` (import, build, solve, CSV/JSON/PNG): median {med(wp):.2f} s over {len(wp)}")
+
+
+if __name__ == "__main__":
+    main()
