@@ -30,6 +30,10 @@ Actuation = Literal["mono-bi", "passive-spring", "joint"]
 # A torque within this fraction of its limit counts as "at the limit".
 _AT_LIMIT_REL = 1e-6
 
+#: Friction use is measured where the normal force is at least this fraction of the weight:
+#: near zero load the ratio |grf_x| / grf_y says nothing about slipping but blows up.
+LOADED_FRAC = 0.05
+
 
 def _trapz(y: np.ndarray, t: np.ndarray) -> float:
     if len(t) < 2:
@@ -67,7 +71,9 @@ class RunMetrics:
         time_at_limit_frac: Fraction of the run with an active actuator at its torque limit.
         peak_grf_N: Peak magnitude of the ankle's ground reaction, in N.
         min_grf_y_N: Smallest normal ground reaction (negative means the foot would lift), in N.
-        peak_friction_use: Peak ``|grf_x| / grf_y`` (needed friction coefficient; inf if ``grf_y <= 0``).
+        peak_friction_use: Peak ``|grf_x| / grf_y``, the friction coefficient the run needs, over the
+            samples where the foot is loaded (``grf_y`` at least :data:`LOADED_FRAC` of the
+            leg's weight; NaN if it never is). A foot that would lift shows in ``min_grf_y_N``.
         qp_fallbacks: QP ticks that fell back to the saturated PD law (0 for other controllers).
     """
 
@@ -109,6 +115,7 @@ def compute_metrics(
     status: str = "completed",
     message: str = "",
     counters: Mapping[str, float] | None = None,
+    weight_N: float | None = None,
 ) -> RunMetrics:
     """Metrics of a run from its time-series columns (CONVENTIONS.md names).
 
@@ -121,6 +128,8 @@ def compute_metrics(
         torque_limit_Nm: Per-actuator limit, for the time-at-limit fraction.
         success, status, message: The run's end state, copied into the result.
         counters: Controller counters; ``"fallbacks"`` (or ``"qp_fallbacks"``) is reported.
+        weight_N: The leg's weight ``m g`` in N, for the loaded-foot threshold of the friction
+            use; default: the mean normal force of the run.
     """
     t = np.asarray(columns["t_s"], dtype=float)
     if len(t) == 0:
@@ -164,8 +173,9 @@ def compute_metrics(
         at_limit = float(np.sum(np.diff(t)[flag[:-1]]) / duration) if duration > 0 else 0.0
 
     grf_mag = np.hypot(grf_x, grf_y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        use = np.where(grf_y > 0.0, np.abs(grf_x) / grf_y, math.inf)
+    loaded = grf_y >= LOADED_FRAC * (weight_N if weight_N is not None else abs(float(np.mean(grf_y))))
+    loaded &= grf_y > 0.0
+    peak_use = float(np.max(np.abs(grf_x[loaded]) / grf_y[loaded])) if np.any(loaded) else math.nan
     counters = counters or {}
     fallbacks = int(counters.get("qp_fallbacks", counters.get("fallbacks", 0)))
 
@@ -189,6 +199,6 @@ def compute_metrics(
         time_at_limit_frac=at_limit,
         peak_grf_N=float(np.max(grf_mag)),
         min_grf_y_N=float(np.min(grf_y)),
-        peak_friction_use=float(np.max(use)),
+        peak_friction_use=peak_use,
         qp_fallbacks=fallbacks,
     )

@@ -81,7 +81,10 @@ def test_lifting_foot_and_fallbacks_reported():
     cols["grf_y_N"] = cols["grf_y_N"] - 600.0 * (cols["t_s"] > 1.9)
     m = compute_metrics(cols, speed_ref_mps=1.0, lm_ref_m=0.78, counters={"fallbacks": 3}, success=False, status="x")
     assert m.min_grf_y_N == pytest.approx(-100.0)
-    assert math.isinf(m.peak_friction_use)
+    # The unloaded samples do not count for friction: the loaded ones need 0.2 at most.
+    assert m.peak_friction_use == pytest.approx(0.2, rel=1e-6)
+    light = dict(cols, grf_y_N=np.full(len(cols["t_s"]), 10.0))
+    assert math.isnan(compute_metrics(light, speed_ref_mps=1.0, lm_ref_m=0.78, weight_N=543.0).peak_friction_use)
     assert m.qp_fallbacks == 3 and not m.success
     row = m.as_row()
     assert row["status"] == "x" and "active_mean_power_W" in row

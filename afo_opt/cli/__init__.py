@@ -12,6 +12,7 @@ from . import batch  # noqa: F401,E402
 from . import plan  # noqa: F401,E402
 from . import simulate  # noqa: F401,E402
 from . import reproduce  # noqa: F401,E402
+from . import compare  # noqa: F401,E402
 
 __all__ = ["app", "main"]
 

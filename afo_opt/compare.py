@@ -1,0 +1,274 @@
+"""Controllers side by side on one scenario (``afo-opt compare``).
+
+Every variant starts from the same state, walks the same number of steps at
+the same speed under the same torque limit, and is scored by the one metrics
+function (:func:`afo_opt.metrics.compute_metrics`). A variant that falls is a
+result (its row says why), not an error.
+
+Variants:
+
+- ``qp``: the OSQP tracking QP; it tracks a planned step when a plan is given
+  (feed-forward plus the leg-coordinate PD law), else the constant-speed
+  reference.
+- ``qp-passive``: the same QP with ``tau12`` fixed to the passive spring.
+- ``pd``: the paper's leg-coordinate PD law (eq 9-12).
+- ``passive``: the paper's passive spring with the variable gain (eq 13-15, E2).
+- ``cartesian``: the conventional world-frame PD through the joint Jacobian.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from .metrics import Actuation, RunMetrics, compute_metrics
+from .results import write_csv_atomic, write_json_atomic
+
+__all__ = ["VARIANTS", "ACTUATION", "VariantResult", "Comparison", "compare_scenario"]
+
+#: Every variant, in the order the table shows them.
+VARIANTS: tuple[str, ...] = ("qp", "qp-passive", "pd", "passive", "cartesian")
+
+#: Which actuators do the work in each variant (see :mod:`afo_opt.metrics`).
+ACTUATION: dict[str, Actuation] = {
+    "qp": "mono-bi",
+    "qp-passive": "passive-spring",
+    "pd": "mono-bi",
+    "passive": "passive-spring",
+    "cartesian": "joint",
+}
+
+
+@dataclass(frozen=True)
+class VariantResult:
+    """One variant's run.
+
+    Attributes:
+        name: The variant (a controller kind).
+        metrics: Its metrics; None only when the run could not start (see ``error``).
+        trajectory: The simulated run (a :class:`afo_opt.simulate.Trajectory`), None if it could not start.
+        error: Why the run could not start (bad controller options), else empty.
+        wall_time_s: Wall-clock time of the run, in seconds.
+        tracks_plan: Whether this variant tracked the plan rather than the constant-speed reference.
+    """
+
+    name: str
+    metrics: RunMetrics | None
+    trajectory: Any = None
+    error: str = ""
+    wall_time_s: float = 0.0
+    tracks_plan: bool = False
+
+    @property
+    def success(self) -> bool:
+        return self.metrics is not None and self.metrics.success
+
+    def row(self) -> dict[str, Any]:
+        """The variant's row of ``compare.csv`` (variant, metrics, wall time)."""
+        row: dict[str, Any] = {"variant": self.name, "tracks_plan": self.tracks_plan}
+        if self.metrics is not None:
+            row.update(self.metrics.as_row())
+        else:
+            row.update({name: math.nan for name in RunMetrics.__dataclass_fields__})
+            row.update(success=False, status="not_run", message=self.error, steps=0, qp_fallbacks=0)
+        row["wall_time_s"] = self.wall_time_s
+        return row
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """All variants on one scenario.
+
+    Attributes:
+        scenario: The scenario every variant ran (:class:`afo_opt.problem_file.Scenario`).
+        results: One :class:`VariantResult` per variant, in the requested order.
+        plan_summary: Summary of the plan the ``qp`` variant tracked, or None.
+    """
+
+    scenario: Any
+    results: tuple[VariantResult, ...]
+    plan_summary: dict[str, Any] | None = None
+
+    def rows(self) -> list[dict[str, Any]]:
+        return [r.row() for r in self.results]
+
+    def as_row(self) -> dict[str, Any]:
+        """One flat row for batch studies: ``<variant>.<metric>`` for every variant (no wall times)."""
+        out: dict[str, Any] = {
+            "success": all(r.success for r in self.results),
+            "message": ", ".join(f"{r.name}: {r.row()['status']}" for r in self.results),
+        }
+        for r in self.results:
+            for key, value in r.row().items():
+                if key not in ("variant", "wall_time_s", "message"):
+                    out[f"{r.name}.{key}"] = value
+        return out
+
+    def write(self, out_dir: str | Path, *, plots: bool = True) -> dict[str, Path]:
+        """Write ``compare.csv``, ``compare.json``, each variant's ``<variant>.csv/.json`` and overlays.
+
+        Every file is written atomically; earlier files of variants not in
+        this comparison are left alone.
+        """
+        out_dir = Path(out_dir)
+        written: dict[str, Path] = {}
+        for r in self.results:
+            if r.trajectory is not None:
+                csv_path, json_path = r.trajectory.write(out_dir, r.name)
+                written[f"{r.name}.csv"] = csv_path
+                written[f"{r.name}.json"] = json_path
+        rows = self.rows()
+        columns = {key: [row[key] for row in rows] for key in rows[0]}
+        written["compare.csv"] = write_csv_atomic(out_dir / "compare.csv", columns)
+        sc = self.scenario
+        written["compare.json"] = write_json_atomic(
+            out_dir / "compare.json",
+            {
+                "scenario": sc.name,
+                "speed_mps": sc.stance.speed_mps,
+                "steps": sc.walk.steps,
+                "torque_limit_Nm": sc.stance.torque_limit_Nm,
+                "K_fix_Nmprad": sc.controller.K_fix_Nmprad,
+                "theta12_0_rad": sc.controller.theta12_0_rad,
+                "plan": self.plan_summary,
+                "variants": rows,
+            },
+        )
+        if plots:
+            written.update(overlay_plots(self, out_dir))
+        return written
+
+
+def overlay_plots(comparison: Comparison, out_dir: str | Path) -> dict[str, Path]:
+    """Overlays of every variant that ran: ``v_ly``, leg length, torques and the hip path (PNG)."""
+    from .plots import _plt, _save  # the project's Agg backend and atomic PNG writer
+
+    plt = _plt()
+    ran = [r for r in comparison.results if r.trajectory is not None and r.trajectory.n_samples > 1]
+    if not ran:
+        return {}
+    sc = comparison.scenario
+    out_dir = Path(out_dir)
+    title = f"{sc.name}: {sc.walk.steps} steps at {sc.stance.speed_mps:g} m/s"
+    if sc.stance.torque_limit_Nm is not None:
+        title += f", |tau| <= {sc.stance.torque_limit_Nm:g} N m"
+    written: dict[str, Path] = {}
+
+    def label(r: VariantResult) -> str:
+        return r.name if r.success else f"{r.name} ({r.metrics.status})"
+
+    def single(name: str, column: str, ylabel: str, ref: float | None) -> None:
+        fig, ax = plt.subplots(figsize=(8.5, 3.8))
+        for r in ran:
+            c = r.trajectory.columns
+            ax.plot(c["t_s"], c[column], lw=1.2, label=label(r))
+        if ref is not None:
+            ax.axhline(ref, color="k", ls="--", lw=0.9, label="reference")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, ncol=3)
+        written[f"compare_{name}.png"] = _save(fig, out_dir / f"compare_{name}.png")
+
+    single("v_ly", "v_ly_mps", "forward hip speed v_ly [m/s]", sc.stance.speed_mps)
+    single("leg_length", "lm_m", "leg length lm [m]", sc.leg_params().lm_ref_m)
+
+    fig, axes = plt.subplots(2, 1, figsize=(8.5, 6.0), sharex=True)
+    for r in ran:
+        c = r.trajectory.columns
+        axes[0].plot(c["t_s"], c["tau1_Nm"], lw=1.0, label=label(r))
+        axes[1].plot(c["t_s"], c["tau12_Nm"], lw=1.0, label=label(r))
+    lim = sc.stance.torque_limit_Nm
+    for ax, name in zip(axes, ("tau1 (monoarticular ankle) [N m]", "tau12 (biarticular) [N m]")):
+        if lim is not None:
+            ax.axhline(lim, color="k", ls=":", lw=0.8)
+            ax.axhline(-lim, color="k", ls=":", lw=0.8)
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(title)
+    axes[0].legend(fontsize=8, ncol=3)
+    axes[1].set_xlabel("time [s]")
+    written["compare_torques.png"] = _save(fig, out_dir / "compare_torques.png")
+
+    fig, ax = plt.subplots(figsize=(8.5, 3.2))
+    for r in ran:
+        c = r.trajectory.columns
+        ax.plot(c["hip_x_m"], c["hip_y_m"], lw=1.2, label=label(r))
+    ax.set_xlabel("hip x (world) [m]")
+    ax.set_ylabel("hip y [m]")
+    ax.set_title(f"Hip path: {title}")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=3)
+    written["compare_hip_path.png"] = _save(fig, out_dir / "compare_hip_path.png")
+    return written
+
+
+def compare_scenario(
+    scenario: Any,
+    variants: Sequence[str] = VARIANTS,
+    *,
+    plan: Any = None,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> Comparison:
+    """Run every variant on ``scenario`` (its start, speed, steps, limits and spring).
+
+    Args:
+        scenario: A validated :class:`afo_opt.problem_file.Scenario`.
+        variants: Controller kinds to run, from :data:`VARIANTS`.
+        plan: A successful :class:`afo_opt.planning.Plan`; the ``qp`` variant
+            then tracks it (each stance from the plan's start time) instead of
+            the constant-speed reference. All variants keep the scenario's start state.
+        progress: Called as ``progress(variant, index, total)`` before each run.
+
+    Raises:
+        ValueError: an unknown variant, or a plan that did not succeed.
+    """
+    from .controllers.factory import controller_kinds, default_reference
+    from .controllers.plan_reference import PlanReference
+    from .model import LegModel
+    from .walking import simulate_scenario
+
+    unknown = [v for v in variants if v not in VARIANTS or v not in controller_kinds()]
+    if unknown:
+        raise ValueError(f"unknown variant {unknown[0]!r}; valid: {', '.join(VARIANTS)}")
+    if not variants:
+        raise ValueError("no variant to compare")
+    if plan is not None and not plan.success:
+        raise ValueError(f"the plan did not succeed (status {plan.status}); it cannot be a reference")
+
+    params = scenario.leg_params()
+    model = LegModel.from_params(params)
+    st = scenario.stance
+    results = []
+    for index, name in enumerate(variants):
+        if progress is not None:
+            progress(name, index, len(variants))
+        tracks_plan = plan is not None and name == "qp"
+        reference = PlanReference(plan) if tracks_plan else default_reference(model, scenario)
+        t0 = time.perf_counter()
+        try:
+            traj = simulate_scenario(scenario, name, model=model, reference=reference)
+        except ValueError as exc:  # options this controller rejects: a row, not a crash
+            results.append(VariantResult(name, None, error=str(exc), tracks_plan=tracks_plan))
+            continue
+        metrics = compute_metrics(
+            traj.columns,
+            speed_ref_mps=st.speed_mps,
+            lm_ref_m=params.lm_ref_m,
+            actuation=ACTUATION[name],
+            torque_limit_Nm=st.torque_limit_Nm,
+            success=traj.success,
+            status=traj.status,
+            message=traj.message,
+            counters=traj.counters,
+            weight_N=params.total_mass_kg * params.g_mps2,
+        )
+        results.append(
+            VariantResult(name, metrics, traj, wall_time_s=time.perf_counter() - t0, tracks_plan=tracks_plan)
+        )
+    return Comparison(scenario, tuple(results), plan.summary() if plan is not None else None)

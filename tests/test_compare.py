@@ -1,0 +1,99 @@
+"""The comparison: every variant's metrics re-derived independently from its own time series."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import trapezoid
+
+from afo_opt.compare import ACTUATION, VARIANTS, compare_scenario
+from afo_opt.problem_file import parse_problem
+
+
+@pytest.fixture(scope="module")
+def comparison():
+    scenario = parse_problem(
+        {
+            "name": "short",
+            "stance": {"speed_mps": 1.0, "torque_limit_Nm": 200.0},
+            "controller": {"K_fix_Nmprad": 550.0, "theta12_0_rad": 1.72},
+            "walk": {"steps": 2, "fixed_point": "pendulum", "step_angle_rad": 0.8},
+        }
+    )
+    return compare_scenario(scenario)
+
+
+def test_every_variant_ran_in_order(comparison):
+    assert [r.name for r in comparison.results] == list(VARIANTS)
+    for r in comparison.results:
+        assert r.trajectory is not None and r.metrics is not None, r.error
+
+
+def test_metrics_match_an_independent_computation_from_the_time_series(comparison):
+    for r in comparison.results:
+        c, m = r.trajectory.columns, r.metrics
+        t = c["t_s"]
+        T = t[-1] - t[0]
+        assert m.duration_s == pytest.approx(T)
+        assert m.mean_speed_mps == pytest.approx((c["hip_x_m"][-1] - c["hip_x_m"][0]) / T, rel=1e-12)
+        assert m.rms_v_ly_error_mps == pytest.approx(math.sqrt(trapezoid((c["v_ly_mps"] - 1.0) ** 2, t) / T), rel=1e-9)
+        assert m.rms_lm_error_m == pytest.approx(math.sqrt(trapezoid((c["lm_m"] - 0.78) ** 2, t) / T), rel=1e-9)
+        assert m.peak_tau1_Nm == pytest.approx(np.abs(c["tau1_Nm"]).max())
+        assert m.peak_tau12_Nm == pytest.approx(np.abs(c["tau12_Nm"]).max())
+        d1, d12 = c["dtheta1_radps"], c["dtheta12_radps"]
+        if ACTUATION[r.name] == "joint":
+            powers = [c["T1_Nm"] * d1, c["T2_Nm"] * (d12 - d1)]
+        elif ACTUATION[r.name] == "passive-spring":
+            powers = [c["tau1_Nm"] * d1]
+            assert m.spring_work_J == pytest.approx(trapezoid(c["tau12_Nm"] * d12, t), rel=1e-9, abs=1e-9)
+        else:
+            powers = [c["tau1_Nm"] * d1, c["tau12_Nm"] * d12]
+        work = sum(trapezoid(np.clip(p, 0.0, None), t) for p in powers)
+        assert m.steps == int(c["step"].max()) + 1 == 2
+        assert m.active_positive_work_per_step_J == pytest.approx(work / 2, rel=1e-9)
+        assert m.active_mean_power_W == pytest.approx(work / T, rel=1e-9)
+        assert m.min_grf_y_N == pytest.approx(c["grf_y_N"].min())
+        # Torques never exceed the limit on an active actuator.
+        assert np.abs(c["tau1_Nm"]).max() <= 200.0 + 1e-6
+        if ACTUATION[r.name] == "mono-bi":
+            assert np.abs(c["tau12_Nm"]).max() <= 200.0 + 1e-6
+
+
+def test_passive_variants_tau12_is_exactly_the_spring(comparison):
+    for r in comparison.results:
+        if ACTUATION[r.name] != "passive-spring":
+            continue
+        c = r.trajectory.columns
+        spring = 550.0 * (1.72 - c["theta12_rad"])
+        np.testing.assert_allclose(c["tau12_Nm"], spring, rtol=0, atol=1e-9)
+
+
+def test_written_report_has_one_row_per_variant(comparison, tmp_path):
+    written = comparison.write(tmp_path, plots=True)
+    rows = list(csv.DictReader(open(written["compare.csv"])))
+    assert [row["variant"] for row in rows] == list(VARIANTS)
+    assert all(name.endswith(("_mps", "_m", "_Nm", "_J", "_W", "_N", "_s", "_frac")) or name in
+               ("variant", "tracks_plan", "success", "status", "message", "steps", "peak_friction_use", "qp_fallbacks")
+               for name in rows[0])  # fmt: skip
+    for v in VARIANTS:
+        assert (tmp_path / f"{v}.csv").is_file()
+    for name in ("v_ly", "leg_length", "torques", "hip_path"):
+        assert (tmp_path / f"compare_{name}.png").stat().st_size > 10_000
+    flat = comparison.as_row()
+    assert flat["pd.mean_speed_mps"] == pytest.approx(comparison.results[2].metrics.mean_speed_mps)
+
+
+def test_a_falling_variant_is_a_row_not_an_error():
+    scenario = parse_problem({"stance": {"torque_limit_Nm": 150.0}, "walk": {"steps": 2}})
+    comp = compare_scenario(scenario, ["qp", "pd"])
+    by = {r.name: r for r in comp.results}
+    assert by["qp"].success
+    assert not by["pd"].success and by["pd"].metrics.status == "hip_below_floor"
+
+
+def test_unknown_variant():
+    with pytest.raises(ValueError, match="unknown variant 'lqr'"):
+        compare_scenario(parse_problem({}), ["pd", "lqr"])
