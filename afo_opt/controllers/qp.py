@@ -171,6 +171,17 @@ class QPController:
         self._solve_time_max = 0.0
         self._iter_sum = 0
 
+    def passive_torque_Nm(self, q: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+        """The spring's share of ``(tau1, tau12)`` at a state, in N m (zero for ``qp``).
+
+        The simulator re-evaluates it at every integrator stage: a physical spring acts
+        continuously, only the motor's ``tau1`` is held over the control period.
+        """
+        if self.passive is None:
+            return 0.0, 0.0
+        K_fix, theta12_0 = self.passive
+        return 0.0, K_fix * (theta12_0 - float(q[0] + q[1]))
+
     # --------------------------------------------------------------- set-up
     def _make_backend(self, solver: str):
         # Fill at a representative posture (the reference leg upright, at rest)
