@@ -324,7 +324,7 @@ class _OSQPInPlace:
                 raw = self.raw
                 raw.update_data_vec(q=qp.qv, l=self._l, u=self._u)
                 raw.update_data_mat(P_x=Px, P_i=None, A_x=Ax, A_i=None)
-                raw.solve(raise_error=False)  # status is checked below
+                raw.solve()
                 info = raw.info
                 x = raw.solution.x
             else:  # pragma: no cover - other osqp wrappers
