@@ -155,7 +155,7 @@ class StanceSection(_Section):
     max_duration_s: float = Field(3.0, gt=0.0)
     # Simulator (afo_opt.simulate): RK4 steps per control period, kick-out leg angle
     # (None = pi - alpha0, the mirror of touch-down), failure floor and collapse length.
-    substeps: int = Field(4, ge=1, le=1000)
+    substeps: int = Field(2, ge=1, le=1000)  # RK4 steps per control period (afo_opt.simulate)
     kick_out_alpha_rad: float | None = None
     floor_m: float = 0.0
     min_leg_length_m: float | None = Field(None, gt=0.0)
@@ -361,6 +361,7 @@ class PlanSection(_Section):
     theta12_0_max_rad: float = 4.0
     tol: float = Field(1e-8, gt=0.0)
     max_iter: int = Field(500, ge=1)
+    codegen: bool = False  # compile the solver to C once (gcc, tens of seconds) and cache it on disk
 
     @model_validator(mode="after")
     def _consistent(self) -> "PlanSection":

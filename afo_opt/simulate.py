@@ -47,13 +47,16 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+import pinocchio as pin
 
 from . import leg_coords as lc
 from .controllers.base import Controller, Reference, saturate
 from .model import LegModel
+from .params import S_ACT
 from .results import TIME_SERIES_COLUMNS, time_series_columns, write_csv_atomic, write_json_atomic
 
 __all__ = [
+    "DEFAULT_SUBSTEPS",
     "EVENT_TOL_S",
     "KNEE_MARGIN_RAD",
     "STATUSES",
@@ -64,6 +67,11 @@ __all__ = [
     "build_trajectory",
     "rk4_step",
 ]
+
+#: RK4 steps per control period. Inside a period the torque is held, so the
+#: integrator only resolves the open-loop leg (rates of a few rad/s) and the
+#: spring: 2 steps of 0.5 ms at 1 kHz agree with 8 to about 1e-9 (tests/test_simulate.py).
+DEFAULT_SUBSTEPS = 2
 
 #: Bisection tolerance of event times, in seconds.
 EVENT_TOL_S = 1e-9
@@ -186,16 +194,30 @@ def rk4_step(
     ``passive(q, v)``, when given, is a state-dependent torque (a spring) added
     to ``tau`` at every stage, i.e. evaluated continuously rather than held.
     """
-
-    def f(xx: np.ndarray) -> np.ndarray:
-        t = tau if passive is None else tau + passive(xx[:2], xx[2:])
-        return np.concatenate((xx[2:], model.forward_dynamics(xx[:2], xx[2:], t)))
-
-    k1 = f(x)
-    k2 = f(x + 0.5 * h * k1)
-    k3 = f(x + 0.5 * h * k2)
-    k4 = f(x + h * k3)
-    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    # The hot loop of every simulation: call Pinocchio's ABA directly on the
+    # model's data with joint torques (T1, T2) = S_ACT tau formed once per step
+    # (LegModel.forward_dynamics is the same computation with argument checks).
+    pm, pd, aba = model.model, model.data, pin.aba
+    T = S_ACT @ tau
+    q, v = x[:2], x[2:]
+    if passive is None:
+        a1 = aba(pm, pd, q, v, T)
+        q2, v2 = q + (0.5 * h) * v, v + (0.5 * h) * a1
+        a2 = aba(pm, pd, q2, v2, T)
+        q3, v3 = q + (0.5 * h) * v2, v + (0.5 * h) * a2
+        a3 = aba(pm, pd, q3, v3, T)
+        q4, v4 = q + h * v3, v + h * a3
+        a4 = aba(pm, pd, q4, v4, T)
+    else:
+        a1 = aba(pm, pd, q, v, T + S_ACT @ passive(q, v))
+        q2, v2 = q + (0.5 * h) * v, v + (0.5 * h) * a1
+        a2 = aba(pm, pd, q2, v2, T + S_ACT @ passive(q2, v2))
+        q3, v3 = q + (0.5 * h) * v2, v + (0.5 * h) * a2
+        a3 = aba(pm, pd, q3, v3, T + S_ACT @ passive(q3, v3))
+        q4, v4 = q + h * v3, v + h * a3
+        a4 = aba(pm, pd, q4, v4, T + S_ACT @ passive(q4, v4))
+    k = h / 6.0
+    return np.concatenate((q + k * (v + 2.0 * v2 + 2.0 * v3 + v4), v + k * (a1 + 2.0 * a2 + 2.0 * a3 + a4)))
 
 
 @dataclass
@@ -251,7 +273,7 @@ def integrate_stance(
     *,
     alpha_end_rad: float | None = None,
     control_rate_Hz: float = 1000.0,
-    substeps: int = 4,
+    substeps: int = DEFAULT_SUBSTEPS,
     max_duration_s: float = 3.0,
     torque_limit_Nm: float | None = None,
     floor_m: float = 0.0,
@@ -457,7 +479,7 @@ def simulate_stance(
     reference: Reference | None = None,
     alpha_end_rad: float | None = None,
     control_rate_Hz: float = 1000.0,
-    substeps: int = 4,
+    substeps: int = DEFAULT_SUBSTEPS,
     max_duration_s: float = 3.0,
     torque_limit_Nm: float | None = None,
     floor_m: float = 0.0,

@@ -49,7 +49,7 @@ from .controllers.base import Controller, Reference
 from .gains import StepGains, step_gains_from_poles
 from .leg_coords import SingularPostureError
 from .model import LegModel
-from .simulate import StanceRun, Trajectory, _stats, build_trajectory, integrate_stance
+from .simulate import DEFAULT_SUBSTEPS, StanceRun, Trajectory, _stats, build_trajectory, integrate_stance
 from .step_to_step import (
     PendulumState,
     fixed_point,
@@ -96,7 +96,7 @@ class WalkOptions:
     fixed_point: str = "stance"
     step_angle_rad: float | None = None
     control_rate_Hz: float = 1000.0
-    substeps: int = 4
+    substeps: int = DEFAULT_SUBSTEPS
     torque_limit_Nm: float | None = None
     floor_m: float = 0.0
     min_leg_length_m: float | None = None

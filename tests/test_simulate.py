@@ -12,7 +12,7 @@ import pytest
 from afo_opt.controllers.base import Command, ConstantSpeedReference
 from afo_opt.controllers.pd import LegPDController
 from afo_opt.results import TIME_SERIES_COLUMNS, read_csv_columns
-from afo_opt.simulate import simulate_stance
+from afo_opt.simulate import DEFAULT_SUBSTEPS, rk4_step, simulate_stance
 
 REF = ConstantSpeedReference(lm_ref_m=0.78, v_ly_ref_mps=1.0)
 
@@ -59,8 +59,10 @@ def test_paper_pd_stance_acceptance(paper_run):
 
 
 def test_halving_the_integration_step_changes_nothing_visible(paper_model, paper_run):
+    assert paper_run.meta["substeps"] == DEFAULT_SUBSTEPS
     fine = simulate_stance(
-        paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], reference=REF, substeps=8
+        paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], reference=REF,
+        substeps=2 * DEFAULT_SUBSTEPS,
     )
     a, b = paper_run.columns, fine.columns
     assert fine.status == "kicked_out" and len(a["t_s"]) == len(b["t_s"])
@@ -68,6 +70,25 @@ def test_halving_the_integration_step_changes_nothing_visible(paper_model, paper
     for k in ("theta1_rad", "theta2_rad", "dtheta1_radps", "dtheta12_radps"):
         assert np.max(np.abs(a[k] - b[k])) < 1e-8
     assert np.max(np.abs(a["tau1_Nm"] - b["tau1_Nm"])) < 1e-4
+
+
+def test_rk4_step_matches_an_adaptive_integrator(paper_model):
+    """One RK4 step (with and without a continuous spring) against DOP853 at tight tolerance."""
+    from scipy.integrate import solve_ivp
+
+    rng = np.random.default_rng(12)
+    spring = lambda q, v: np.array([0.0, 550.0 * (1.72 - q[0] - q[1])])  # noqa: E731
+    for _ in range(20):
+        x = np.concatenate([[rng.uniform(1.2, 2.0), rng.uniform(0.2, 1.2)], rng.uniform(-3, 3, 2)])
+        tau = rng.uniform(-200, 200, 2)
+        h = 5e-4
+        for passive in (None, spring):
+            def rhs(_t, y, passive=passive):
+                t = tau if passive is None else tau + passive(y[:2], y[2:])
+                return np.concatenate([y[2:], paper_model.forward_dynamics(y[:2], y[2:], t)])
+
+            ref = solve_ivp(rhs, (0.0, h), x, method="DOP853", rtol=1e-13, atol=1e-13).y[:, -1]
+            np.testing.assert_allclose(rk4_step(paper_model, x, tau, h, passive), ref, rtol=0, atol=1e-10)
 
 
 def test_rk4_conserves_energy_of_the_unactuated_leg(paper_model):

@@ -153,6 +153,9 @@ class QPController:
         self.fallback = fallback
         # The simulator must not clip the passive spring (see afo_opt.simulate).
         self.limited_actuators = (True, passive is None)
+        if passive is None:
+            # No spring: the simulator holds the whole command (it looks this attribute up).
+            self.passive_torque_Nm = None
         self.solver_name = solver
         self._backend = self._make_backend(solver)
         self._retry = None if retry_solver is None else self._make_backend(retry_solver)
