@@ -148,7 +148,7 @@ def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseR
         except BrokenProcessPool:  # broke since the last wait: its futures will say so
             queue.append(t)
             if not inflight:
-                pool.shutdown(wait=False, cancel_futures=True)
+                pool.shutdown(wait=True, cancel_futures=True)  # its processes are gone or going
                 pool = new_pool()
             return False
 
@@ -182,12 +182,16 @@ def _run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[list[CaseR
                     suspects.extend(crashed + list(inflight.values()))
                     suspects.sort(key=lambda t: -t["index"])  # rerun in sweep order
                 inflight.clear()
-                pool.shutdown(wait=False, cancel_futures=True)
+                pool.shutdown(wait=True, cancel_futures=True)  # its processes are gone or going
                 pool = new_pool()
             if batch:
                 yield batch
-    finally:
+    except BaseException:  # interrupted: do not wait for cases that will not be recorded
         pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    # Normal end: every future is done; waiting lets the workers exit cleanly (a
+    # non-waiting shutdown at interpreter exit can race on the pool's wake-up pipe).
+    pool.shutdown(wait=True)
 
 
 def _connect(scheduler: str) -> Any:
