@@ -130,7 +130,8 @@ def test_kill_9_loses_only_cases_in_flight_and_rerun_completes_identically(tmp_p
     f.write_text(SLOW)
     ref, out = tmp_path / "ref", tmp_path / "out"
     args = ["batch", str(f), "--job", "drop", "--workers", "2", "--no-progress"]
-    assert run(*args, "--out", str(ref)).returncode == 0
+    first = run(*args, "--out", str(ref))
+    assert first.returncode == 0, first.stderr
     proc = subprocess.Popen([*CMD, *args, "--out", str(out)], start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
     try:
@@ -157,7 +158,7 @@ def test_kill_9_loses_only_cases_in_flight_and_rerun_completes_identically(tmp_p
     ref_rows = {r[1]: r for r in without_wall_time(ref / "results.csv")[1:]}
     assert all(r[:-1] == ref_rows[r[1]] for r in body)  # complete rows, the same numbers
     r = run(*args, "--out", str(out))
-    assert r.returncode == 0 and f"({len(body)} already done, {10 - len(body)} run)" in r.stdout
+    assert r.returncode == 0 and f"({len(body)} already done, {10 - len(body)} run)" in r.stdout, (r.stdout, r.stderr)
     assert without_wall_time(out / "results.csv") == without_wall_time(ref / "results.csv")
 
 
