@@ -119,3 +119,9 @@ def test_shipped_studies_load(name):
     st = load_study(Path(__file__).parent.parent / "problems" / f"{name}.toml")
     n = {"paper-stance": 2, "paper-walk": 2, "speed-sweep": 11, "spring-grid": 35, "patient-study": 20}[name]
     assert len(st.cases) == n and len({c.key for c in st.cases}) == n
+
+
+def test_too_many_cases_is_a_bad_problem():
+    big = {"sweep": {k: {"start": 0.1, "stop": 1.0, "num": 400} for k in ("stance.speed_mps", "walk.upper_body_com_m")}}
+    with pytest.raises(ProblemFileError, match=r"^f: sweep: 160000 cases \(limit 100000\)"):
+        expand_cases(big, "f")

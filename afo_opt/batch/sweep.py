@@ -29,6 +29,9 @@ from ..problem_file import ProblemFileError, Scenario, parse_problem
 
 __all__ = ["Case", "Study", "expand_cases", "load_study", "study_from_dict", "case_key"]
 
+#: Largest study one problem file may describe (every case is validated up front).
+MAX_CASES = 100_000
+
 
 @dataclass(frozen=True)
 class Case:
@@ -117,6 +120,10 @@ def expand_cases(data: dict[str, Any], source: str = "<problem>", job: str | Non
         keys: tuple[str, ...] = ()
         mode = "product"
     else:
+        if base.sweep.n_cases > MAX_CASES:
+            raise ProblemFileError(
+                f"{source}: sweep: {base.sweep.n_cases} cases (limit {MAX_CASES}); split the study into several files"
+            )
         keys = tuple(base.sweep.parameters)
         columns = [base.sweep.parameters[k] for k in keys]
         mode = base.sweep.mode
