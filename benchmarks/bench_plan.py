@@ -111,7 +111,7 @@ def whole_process(repeat: int):
     with tempfile.TemporaryDirectory() as d:
         for _ in range(repeat):
             t = time.perf_counter()
-            r = subprocess.run([sys.executable, "-m", "afo_opt.cli", "plan", "--speed", "1.0", "--out", str(Path(d) / "p")],
+            r = subprocess.run([sys.executable, "-c", "from afo_opt.cli import main; main()", "plan", "--speed", "1.0", "--out", str(Path(d) / "p")],
                                capture_output=True, text=True, cwd=d)  # fmt: skip
             times.append(time.perf_counter() - t)
             if r.returncode != 0:
@@ -138,6 +138,13 @@ def main() -> None:
             build = time.perf_counter() - t
             p, s, c = time_ours(lambda: plan_from_scenario(sc, solver=solver, transcription=tr), rep)
             row(f"stance-1.0 afo-opt {tr} {solver}", p.objective, p.iterations, s, c, build)
+    for solver in ("fatrop", "ipopt"):
+        # Code generation: JIT-compiled once (timed here when not yet cached), then loaded from disk.
+        t = time.perf_counter()
+        plan_from_scenario(sc, solver=solver, codegen=True)
+        first = time.perf_counter() - t
+        p, s, c = time_ours(lambda: plan_from_scenario(sc, solver=solver, codegen=True), rep)
+        row(f"stance-1.0 afo-opt hermite-simpson {solver} codegen", p.objective, p.iterations, s, c, first)
     for method in ("collocation",) + (() if args.quick else ("shooting",)):
         r = rockit_stance(method, rep)
         row(f"stance-1.0 rockit {'DirectCollocation radau3' if method == 'collocation' else 'MultipleShooting rk4'} ipopt", r["J"], r["iters"], r["solve"], r["call"], r["build"])
@@ -154,11 +161,14 @@ def main() -> None:
     for name, J, it, s, sp, c, b in rows:
         print(f"{name:62s} {J:12.6g} {it:5d} {s:10.2f} {sp:8.2f} {c:9.2f} {'' if b is None else f'{b:8.0f}'}")
     by = {r[0]: r for r in rows}
+    ours_cg = by["stance-1.0 afo-opt hermite-simpson fatrop codegen"]
     ours = by["stance-1.0 afo-opt hermite-simpson fatrop"]
     ours_ip = by["stance-1.0 afo-opt hermite-simpson ipopt"]
     rk = by["stance-1.0 rockit DirectCollocation radau3 ipopt"]
     print(f"\nstance-1.0 speed-up vs rockit DirectCollocation (solver time): fatrop HS {rk[3] / ours[3]:.1f}x, "
           f"IPOPT HS {rk[3] / ours_ip[3]:.1f}x; (whole call): fatrop HS {rk[5] / ours[5]:.1f}x, IPOPT HS {rk[5] / ours_ip[5]:.1f}x")  # fmt: skip
+    print(f"stance-1.0 speed-up vs rockit DirectCollocation, fatrop HS codegen: solver {rk[3] / ours_cg[3]:.1f}x, whole call {rk[5] / ours_cg[5]:.1f}x"
+          f" (build column of codegen rows = first call, including compilation unless already cached)")
     wp = whole_process(2 if args.quick else 5)
     print(f"whole process `afo-opt plan --speed 1.0` (import, build, solve, CSV/JSON/PNG): median {med(wp):.2f} s over {len(wp)}")
 

@@ -24,6 +24,7 @@ def plan(
     step_time: Optional[float] = typer.Option(None, "--step-time", help="Fix the step time (cadence), s; default free in bounds."),
     guess: Optional[Path] = typer.Option(None, "--guess", help="Seed the solver with a previous plan (its directory or plan.json)."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write plan.png."),
+    codegen: bool = typer.Option(False, "--codegen", help="Compile the solver to C once (tens of seconds) and reuse it from the disk cache."),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="Show the solver's output."),
 ) -> None:
     """Design a stance or periodic step minimising actuator effort; write CSV, JSON and plots."""
@@ -43,7 +44,7 @@ def plan(
         scenario = scenario.model_copy(update={"plan": scenario.plan.model_copy(update={"step_time_s": step_time})})
     opts = options_from_scenario(scenario)
     changes = {k: v for k, v in (("intervals", intervals), ("transcription", transcription), ("solver", solver)) if v is not None}
-    opts = replace(opts, verbose=verbose, **changes)
+    opts = replace(opts, verbose=verbose, codegen=codegen or opts.codegen, **changes)
     seed = None
     if guess is not None:
         try:

@@ -30,9 +30,13 @@ Library functions never print; ``options.verbose`` shows the solver's output and
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
+import os
 import time
 from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
 from typing import Callable, Sequence
 
 import casadi as ca
@@ -108,7 +112,9 @@ class PlanOptions:
 
     ``friction_mu=None`` drops the friction cone; ``unilateral=False`` drops
     ``grf_y >= 0``; ``leg_length_bounds_m=None`` and ``hip_min_y_m=None`` drop
-    those path constraints. ``verbose`` lets the solver print (off by default).
+    those path constraints. ``codegen=True`` compiles the solver's functions to C
+    (gcc, tens of seconds once) and caches the compiled solver on disk, keyed by a
+    hash of the problem and of the planner's source (see :func:`cache_dir`). ``verbose`` lets the solver print (off by default).
     """
 
     intervals: int = 50
@@ -127,6 +133,7 @@ class PlanOptions:
     tol: float = 1e-8
     max_iter: int = 500
     verbose: bool = False
+    codegen: bool = False
 
     def validated(self) -> "PlanOptions":
         get_transcription(self.transcription)
@@ -161,6 +168,40 @@ def clear_cache() -> None:
 
 def _smooth_pos(p, eps: float = 1.0):
     return 0.5 * (p + ca.sqrt(p * p + eps * eps))
+
+
+def cache_dir() -> Path:
+    """Where compiled solvers are kept: ``$AFO_OPT_CACHE`` or ``~/.cache/afo-opt/solvers``."""
+    env = os.environ.get("AFO_OPT_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "afo-opt" / "solvers"
+
+
+def _source_hash() -> str:
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256(ca.__version__.encode())
+    for f in (here / "problems.py", here / "transcription.py", here.parent / "dynamics_casadi.py"):
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def _make_solver(name: str, nlp: dict, sopts: dict, opts: "PlanOptions", key: tuple) -> ca.Function:
+    """``nlpsol``; with ``opts.codegen`` JIT-compiled once and then loaded from the disk cache."""
+    if not opts.codegen:
+        return ca.nlpsol("plan", name, nlp, sopts)
+    digest = hashlib.sha256((_source_hash() + repr(key) + repr(sorted(sopts.items()))).encode()).hexdigest()[:24]
+    path = cache_dir() / f"plan-{name}-{digest}.casadi"
+    if path.is_file():
+        try:
+            return ca.Function.load(str(path))
+        except Exception:  # a damaged cache entry is rebuilt, never trusted
+            pass
+    jit = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}, "jit_serialize": "embed"}
+    solver = ca.nlpsol("plan", name, nlp, {**sopts, **jit})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    solver.save(str(tmp))
+    os.replace(tmp, path)
+    return solver
 
 
 class _Builder:
@@ -324,6 +365,13 @@ class _Builder:
             cons(dyn.hip_velocity(x0[:2], x0[2:]) - dyn.hip_velocity(X[N][:2], X[N][2:]), 0.0, 0.0, "periodic_hip_velocity")
         J = run_int[3] + w_rate * rate_int
         gg = ca.vertcat(*g)
+        self.glabel_array = np.array(self.glabels)
+        self.bound_groups = {
+            "knee": np.array([s.start + 1 for grp in ("x", "xm") for s in self.idx.get(grp, [])], dtype=int),
+            "torque_limit_tau1": np.array([s.start for grp in ("u", "um") for s in self.idx.get(grp, [])], dtype=int),
+        }
+        if not passive:
+            self.bound_groups["torque_limit_tau12"] = self.bound_groups["torque_limit_tau1"] + 1
         self.lbg, self.ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         self.obj_scale = 1.0 / (U_SCALE**2)
         nlp = {"x": w, "p": p, "f": J * self.obj_scale, "g": gg}
@@ -337,7 +385,7 @@ class _Builder:
                 "ipopt.mu_strategy": "adaptive",
                 "print_time": bool(opts.verbose),
             }
-            self.solver = ca.nlpsol("plan", "ipopt", nlp, sopts)
+            self.solver = _make_solver("ipopt", nlp, sopts, opts, (params, opts, periodic, passive, end_angle, self.fixed))
         else:
             sopts = {
                 "structure_detection": "auto",
@@ -348,7 +396,7 @@ class _Builder:
                 "fatrop.print_level": 5 if opts.verbose else 0,
                 "print_time": bool(opts.verbose),
             }
-            self.solver = ca.nlpsol("plan", "fatrop", nlp, sopts)
+            self.solver = _make_solver("fatrop", nlp, sopts, opts, (params, opts, periodic, passive, end_angle, self.fixed))
         # Everything the plan needs back, evaluated at the solution.
         outs = [ca.horzcat(*[pt[0] for pt in pts]), ca.horzcat(*[pt[1] for pt in pts])]
         outs += [ca.horzcat(*[m[0] for m in mids]), ca.horzcat(*[m[1] for m in mids])] if mid else [ca.SX(2, 0), ca.SX(2, 0)]
@@ -443,35 +491,26 @@ def _active(b: _Builder, wopt: np.ndarray, gopt: np.ndarray, lbx, ubx, lbg, ubg)
     tol = 1e-5
     out: dict[str, int] = {}
 
-    def bump(name):
-        out[name] = out.get(name, 0) + 1
+    def near(v, lo, hi):
+        with np.errstate(invalid="ignore"):
+            at_lo = np.isfinite(lo) & (v - lo <= tol * np.maximum(1.0, np.abs(lo)))
+            at_hi = np.isfinite(hi) & (hi - v <= tol * np.maximum(1.0, np.abs(hi)))
+        return at_lo & (lo != hi), at_hi & (lo != hi)
 
-    for i, (gi, lo, hi, lab) in enumerate(zip(gopt, lbg, ubg, b.glabels)):
-        if lab.startswith("defect") or lab.startswith("periodic") or lo == hi:
-            continue
-        if lab == "end_leg_angle":
-            continue
-        if (np.isfinite(lo) and gi - lo <= tol * max(1.0, abs(lo))) or (np.isfinite(hi) and hi - gi <= tol * max(1.0, abs(hi))):
-            bump(lab)
-    names = {"u": "torque_limit", "um": "torque_limit"}
-    for group in ("x", "xm", "u", "um"):
-        for k, s in enumerate(b.idx.get(group, [])):
-            if group in ("x", "xm") and ((group == "x" and k in (0, b.N) and lbx[s.start] == ubx[s.start])):
-                continue
-            for j in range(s.start, s.stop):
-                if lbx[j] == ubx[j]:
-                    continue
-                at_lo = bool(np.isfinite(lbx[j]) and wopt[j] - lbx[j] <= tol * max(1.0, abs(lbx[j])))
-                at_hi = bool(np.isfinite(ubx[j]) and ubx[j] - wopt[j] <= tol * max(1.0, abs(ubx[j])))
-                if not (at_lo or at_hi):
-                    continue
-                comp = j - s.start
-                if group in ("u", "um"):
-                    bump(f"{names[group]}_{'tau1' if comp == 0 else 'tau12'}")
-                elif comp == 1:
-                    bump("knee_min" if at_lo else "knee_max")
-                else:
-                    bump("rate_bound")
+    # Inequality rows, counted per label (equalities never count as "active").
+    lo_g, hi_g = near(gopt, lbg, ubg)
+    labels = b.glabel_array
+    for lab in np.unique(labels[lo_g | hi_g]):
+        out[str(lab)] = int(np.sum((lo_g | hi_g) & (labels == lab)))
+    # Variable bounds: torque limits and knee range at the collocation points.
+    for name, idx in b.bound_groups.items():
+        lo_x, hi_x = near(wopt[idx], lbx[idx], ubx[idx])
+        if name == "knee":
+            for tag, m in (("knee_min", lo_x), ("knee_max", hi_x)):
+                if m.any():
+                    out[tag] = int(m.sum())
+        elif (lo_x | hi_x).any():
+            out[name] = int((lo_x | hi_x).sum())
     sT = b.idx["T"][0] if b.idx["T"] else None
     if sT is not None and lbx[sT][0] != ubx[sT][0]:
         if wopt[sT][0] - lbx[sT][0] <= 1e-6:
@@ -550,7 +589,7 @@ def _solve(
     metrics = {
         "int_tau1_sq_N2m2s": float(run_int[0]),
         "int_tau12_sq_N2m2s": float(np.sum(tau[1] ** 2) * 0 + run_int[1]) if spring is None else float("nan"),
-        "positive_work_active_J": work,
+        "positive_work_active_J": _positive_work(get_transcription(opts.transcription), T / N, X, XM, tau, tau_m, spring is None),
         "peak_abs_tau1_Nm": float(np.max(np.abs(tau[0]))),
         "peak_abs_tau12_Nm": float(np.max(np.abs(tau[1]))),
         "max_constraint_violation": max_viol,
@@ -602,6 +641,25 @@ def _solve(
     return plan
 
 
+def _positive_work(scheme, h, X, XM, tau, tau_m, tau12_active: bool) -> float:
+    """Exact (non-smoothed) positive work of the active actuators, by the transcription's quadrature."""
+
+    def pos(x, t):
+        P = np.maximum(t[0] * x[:, 2], 0.0)
+        if tau12_active:
+            P = P + np.maximum(t[1] * (x[:, 2] + x[:, 3]), 0.0)
+        return P
+
+    Pk = pos(X, tau)
+    Pm = pos(XM, tau_m) if scheme.has_midpoints else None
+    return float(np.sum(scheme.quadrature(h, Pk[:-1], Pk[1:], Pm)))
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_kinematic_guess(params: LegParameters, T: float, a0: float, a1: float, lm0: float, lm1: float) -> Guess:
+    return kinematic_guess(LegModel.from_params(params), T, a0, a1, lm0, lm1)
+
+
 def _T_bounds(duration_s) -> tuple[tuple[float, float], float]:
     if isinstance(duration_s, (tuple, list)):
         lo, hi = float(duration_s[0]), float(duration_s[1])
@@ -650,7 +708,6 @@ def plan_stance(
     if end is None and end_leg_angle_rad is None and duration_s is None:
         end = e0
     Tb, Tg = _T_bounds(T0 if duration_s is None else duration_s)
-    leg = LegModel.from_params(params)
     if isinstance(guess, Plan):
         g = guess_from_plan(guess, Tg)
     elif isinstance(guess, Guess):
@@ -659,7 +716,7 @@ def plan_stance(
         a_end = end.alpha_rad if end is not None else (end_leg_angle_rad if end_leg_angle_rad is not None else math.pi - start.alpha_rad)
         lm0 = 2 * params.l_m * math.cos(0.5 * start.theta2_rad)
         lm1 = 2 * params.l_m * math.cos(0.5 * end.theta2_rad) if end is not None else lm0
-        g = kinematic_guess(leg, Tg, start.alpha_rad, a_end, lm0, lm1)
+        g = _cached_kinematic_guess(params, Tg, start.alpha_rad, a_end, lm0, lm1)
     return _solve(
         params, opts, "stance", False, spring, start.x, None if end is None else end.x, Tb, Tg, g,
         end_leg_angle_rad, None, progress,
@@ -691,7 +748,6 @@ def plan_periodic_step(
     Tb, Tg = _T_bounds(step_time_s if step_time_s is not None else step_time_bounds_s)
     if step_time_s is None:
         Tg = min(max(0.65, Tb[0]), Tb[1])
-    leg = LegModel.from_params(params)
     if isinstance(guess, Plan):
         g = guess_from_plan(guess, Tg)
     elif isinstance(guess, Guess):
@@ -700,5 +756,5 @@ def plan_periodic_step(
         lm = params.lm_ref_m
         d = min(speed_mps * Tg, 1.6 * lm)
         alpha0 = math.acos(-0.5 * d / lm)
-        g = kinematic_guess(leg, Tg, alpha0, math.pi - alpha0, lm, lm)
+        g = _cached_kinematic_guess(params, Tg, alpha0, math.pi - alpha0, lm, lm)
     return _solve(params, opts, "periodic-step", True, spring, None, None, Tb, Tg, g, None, speed_mps, progress)

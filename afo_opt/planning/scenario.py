@@ -35,6 +35,7 @@ def options_from_scenario(scenario: Any) -> PlanOptions:
         hip_min_y_m=s.hip_min_y_m if s.hip_floor_constraint else None,
         tol=s.tol,
         max_iter=s.max_iter,
+        codegen=s.codegen,
     )
 
 
