@@ -91,3 +91,25 @@ def test_a_refused_report_releases_the_lock(tmp_path):
     (tmp_path / "results.csv").unlink()
     with ReportStore(tmp_path, st):
         pass
+
+
+def test_journal_recovers_rows_the_csv_did_not_get_and_ignores_a_torn_line(tmp_path):
+    st = study()
+    store = ReportStore(tmp_path, st).__enter__()
+    store.add(CaseResult(0, st.cases[0].key, "ok", "", {"x": 1.5}, 1.0))
+    store.flush(force=True)
+    store.add(CaseResult(2, st.cases[2].key, "ok", "", {"x": 2.5}, 1.0))
+    store.flush()  # within FLUSH_INTERVAL_S: the CSV lags, the journal has the row
+    assert len(rows_of(tmp_path / "results.csv")) == 2
+    store._release()  # as kill -9 would: no final flush, the journal stays
+    with open(tmp_path / ".results.journal.jsonl", "a") as fh:
+        fh.write('{"case_index":"1","case_key":"')  # a row torn mid-write
+    with ReportStore(tmp_path, st) as again:
+        assert again.done_keys() == {st.cases[0].key, st.cases[2].key}
+        assert len(rows_of(tmp_path / "results.csv")) == 3  # rewritten on open
+    assert not (tmp_path / ".results.journal.jsonl").exists()
+    assert [r[-2] for r in rows_of(tmp_path / "results.csv")[1:]] == ["1.5", "2.5"]
+
+
+def rows_of(path):
+    return list(csv.reader(open(path)))

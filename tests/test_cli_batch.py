@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -158,7 +159,10 @@ def test_kill_9_loses_only_cases_in_flight_and_rerun_completes_identically(tmp_p
     ref_rows = {r[1]: r for r in without_wall_time(ref / "results.csv")[1:]}
     assert all(r[:-1] == ref_rows[r[1]] for r in body)  # complete rows, the same numbers
     r = run(*args, "--out", str(out))
-    assert r.returncode == 0 and f"({len(body)} already done, {10 - len(body)} run)" in r.stdout, (r.stdout, r.stderr)
+    assert r.returncode == 0, (r.stdout, r.stderr)
+    # Done = the CSV's rows plus those only journaled when the kill came (the CSV may lag 0.5 s).
+    done, ran = map(int, re.search(r"\((\d+) already done, (\d+) run\)", r.stdout).groups())
+    assert len(body) <= done < 10 and done + ran == 10
     assert without_wall_time(out / "results.csv") == without_wall_time(ref / "results.csv")
 
 

@@ -294,12 +294,12 @@ def _run(
             for batch in results:
                 for res in batch:
                     store.add(res)
-                store.flush()  # after every finished case: a kill loses only those in flight
+                store.flush()  # rows are journaled at once; the CSV is rewritten at most every 0.5 s
                 for res in batch:
                     done += 1
                     if progress:
                         progress(done, total, res)
         elif not store.csv_path.exists():
-            store.flush()
+            store.flush(force=True)
         store.write_summary()
         return StudyRun(store.csv_path, total, n_skipped, len(tasks), store.counts(), time.perf_counter() - t0)

@@ -4,11 +4,17 @@ Layout of ``DIR``:
 
 - ``results.csv``: header, then one row per finished case in sweep order:
   ``case_index, case_key, job, <swept keys...>, status, message,
-  <metrics, sorted by name...>, wall_time_s``. It is rewritten atomically
-  (:func:`afo_opt.results.write_text_atomic`: temporary file, fsync, rename)
-  after every batch of finished cases, so at any instant, even after
-  ``kill -9``, it holds a parseable header and only complete rows; a kill
-  loses at most the cases in flight.
+  <metrics, sorted by name...>, wall_time_s``. It is only ever replaced
+  atomically (:func:`afo_opt.results.write_text_atomic`: temporary file,
+  fsync, rename), so at any instant, even after ``kill -9``, it holds a
+  parseable header and only complete rows.
+- ``.results.journal.jsonl``: every finished row is appended here (one JSON
+  line, fsynced) the moment it arrives, so a kill loses at most the cases in
+  flight. ``results.csv`` is rewritten from memory at most every
+  :data:`FLUSH_INTERVAL_S` (and at the end), which keeps a study of many fast
+  cases from rewriting its whole CSV per case. A rerun replays the journal
+  (a torn last line from a kill is ignored), rewrites the CSV and empties it;
+  the journal is removed when a run ends.
 - ``summary.json``: counts per status, written at the end of each run.
 - ``.afo-batch.lock``: an advisory lock so two runs cannot write one report.
 
@@ -37,6 +43,9 @@ __all__ = ["RESULTS_CSV", "SUMMARY_JSON", "STATUSES", "CaseResult", "ReportStore
 RESULTS_CSV = "results.csv"
 SUMMARY_JSON = "summary.json"
 LOCK_FILE = ".afo-batch.lock"
+JOURNAL = ".results.journal.jsonl"
+#: Longest time results.csv lags the journal during a run, in seconds.
+FLUSH_INTERVAL_S = 0.5
 #: ok = the job succeeded; failed = it ran and reported failure; error = it raised.
 STATUSES = ("ok", "failed", "error")
 _MESSAGE_MAX = 500
@@ -93,6 +102,9 @@ class ReportStore:
         self.rows: dict[str, dict[str, str]] = {}
         self._index = {c.key: c.index for c in study.cases}
         self._lock_fh: Any = None
+        self._journal_fh: Any = None
+        self._last_flush = -math.inf
+        self.journal_path = self.out_dir / JOURNAL
 
     # -- locking ---------------------------------------------------------
     def __enter__(self) -> "ReportStore":
@@ -110,19 +122,72 @@ class ReportStore:
         self._lock_fh = fh
         try:
             self.load()
+            if self.journal_path.exists():  # a killed run: make its rows part of the CSV
+                self.flush(force=True)
+            self._journal_fh = open(self.journal_path, "a", encoding="utf-8")
+            self._truncate_journal()
         except BaseException:
-            self.__exit__()
+            self._release()
             raise
         return self
 
     def __exit__(self, *exc: Any) -> None:
+        try:
+            if self._journal_fh is not None:
+                self.flush(force=True)  # also on an exception: every kept row is complete
+                self._journal_fh.close()
+                self._journal_fh = None
+                self.journal_path.unlink(missing_ok=True)
+        finally:
+            self._release()
+
+    def _release(self) -> None:
+        if self._journal_fh is not None:
+            self._journal_fh.close()
+            self._journal_fh = None
         if self._lock_fh is not None:
             self._lock_fh.close()  # closing releases the flock
             self._lock_fh = None
 
+    def _truncate_journal(self) -> None:
+        self._journal_fh.truncate(0)
+        self._journal_fh.flush()
+        os.fsync(self._journal_fh.fileno())
+
     # -- reading ---------------------------------------------------------
     def load(self) -> None:
-        """Read the rows already on disk; refuse a report of another study."""
+        """Read the rows already on disk (CSV, then journal); refuse a report of another study."""
+        self._load_csv()
+        self._load_journal()
+
+    def _keep(self, row: dict[str, str], where: str) -> None:
+        key = row.get("case_key", "")
+        if key not in self._index:
+            raise StoreError(f"{where}: case {key} is not in this study (problem file changed?); use another --out")
+        row["case_index"] = str(self._index[key])  # the sweep order may have changed
+        self.rows[key] = {k: v for k, v in row.items() if v != "" or k in self.head}
+
+    def _load_journal(self) -> None:
+        if not self.journal_path.exists():
+            return
+        try:
+            lines = self.journal_path.read_text(encoding="utf-8").split("\n")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise StoreError(f"{self.journal_path}: cannot read: {exc}") from None
+        for lineno, line in enumerate(lines, start=1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line torn by a kill: its case was in flight, it will run again
+            if not isinstance(row, dict) or any(not isinstance(v, str) for v in row.values()):
+                continue
+            if [k for k in self.head if k not in row] or "wall_time_s" not in row:
+                raise StoreError(f"{self.journal_path}: line {lineno}: written by a different study; use another --out")
+            self._keep(row, f"{self.journal_path}: line {lineno}")
+
+    def _load_csv(self) -> None:
         if not self.csv_path.exists():
             return
         try:
@@ -142,15 +207,7 @@ class ReportStore:
         for lineno, cells in enumerate(table[1:], start=2):
             if len(cells) != len(header):
                 raise StoreError(f"{self.csv_path}: line {lineno}: {len(cells)} cells, header has {len(header)}")
-            row = dict(zip(header, cells))
-            key = row["case_key"]
-            if key not in self._index:
-                raise StoreError(
-                    f"{self.csv_path}: line {lineno}: case {key} is not in this study (problem file changed?); "
-                    "use another --out"
-                )
-            row["case_index"] = str(self._index[key])  # the sweep order may have changed
-            self.rows[key] = {k: v for k, v in row.items() if v != "" or k in self.head}
+            self._keep(dict(zip(header, cells)), f"{self.csv_path}: line {lineno}")
 
     def done_keys(self, retry_failed: bool = False) -> set[str]:
         """Keys of the cases to skip (all recorded ones; only ``ok`` ones with ``retry_failed``)."""
@@ -160,7 +217,7 @@ class ReportStore:
 
     # -- writing ---------------------------------------------------------
     def add(self, result: CaseResult) -> None:
-        """Keep one finished case (call :meth:`flush` to write)."""
+        """Keep one finished case and journal it durably (:meth:`flush` writes the CSV)."""
         case = self.study.cases[result.index]
         if case.key != result.key:
             raise ValueError(f"case {result.index}: key {result.key} does not match the study ({case.key})")
@@ -180,6 +237,10 @@ class ReportStore:
             row[name] = format_cell(value)
         row["wall_time_s"] = format_cell(float(result.wall_time_s))
         self.rows[case.key] = row
+        if self._journal_fh is not None:
+            self._journal_fh.write(json.dumps(row, separators=(",", ":")) + "\n")
+            self._journal_fh.flush()
+            os.fsync(self._journal_fh.fileno())
 
     def columns(self) -> list[str]:
         metrics = sorted({k for r in self.rows.values() for k in r} - set(self.head) - {"wall_time_s"})
@@ -194,9 +255,21 @@ class ReportStore:
             writer.writerow([row.get(c, "") for c in cols])
         return buf.getvalue()
 
-    def flush(self) -> Path:
-        """Rewrite ``results.csv`` atomically with every row kept so far."""
-        return write_text_atomic(self.csv_path, self.render())
+    def flush(self, force: bool = False) -> Path:
+        """Rewrite ``results.csv`` atomically with every row kept so far.
+
+        Without ``force`` only if :data:`FLUSH_INTERVAL_S` has passed since the
+        last rewrite (the journal holds the rows meanwhile). Empties the journal.
+        """
+        import time
+
+        now = time.monotonic()
+        if force or now - self._last_flush >= FLUSH_INTERVAL_S:
+            write_text_atomic(self.csv_path, self.render())
+            self._last_flush = now
+            if self._journal_fh is not None:
+                self._truncate_journal()  # after the rename: a kill in between only duplicates rows
+        return self.csv_path
 
     def counts(self) -> dict[str, int]:
         out = {s: 0 for s in STATUSES}
