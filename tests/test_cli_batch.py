@@ -101,6 +101,10 @@ def test_missing_file_and_bad_options_exit_2(tmp_path):
     r = run("batch", str(f), "--out", str(tmp_path / "out"), "--workers", "-1")
     assert r.returncode == 2 and r.stderr.strip() == "error: --workers: must be >= 0, got -1"
     assert not (tmp_path / "out").exists()
+    (tmp_path / "file").write_text("mine")
+    r = run("batch", str(f), "--out", str(tmp_path / "file"), "--job", "statics")
+    assert r.returncode == 2 and r.stderr.strip() == f"error: {tmp_path / 'file'}: --out exists and is not a directory"
+    assert (tmp_path / "file").read_text() == "mine"
 
 
 def test_report_of_another_study_is_refused_and_kept(tmp_path):
