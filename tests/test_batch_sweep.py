@@ -125,3 +125,11 @@ def test_too_many_cases_is_a_bad_problem():
     big = {"sweep": {k: {"start": 0.1, "stop": 1.0, "num": 400} for k in ("stance.speed_mps", "walk.upper_body_com_m")}}
     with pytest.raises(ProblemFileError, match=r"^f: sweep: 160000 cases \(limit 100000\)"):
         expand_cases(big, "f")
+
+
+def test_every_problem_file_in_the_repo_expands():
+    from pathlib import Path
+
+    for f in sorted((Path(__file__).parent.parent / "problems").glob("*.toml")):
+        st = load_study(f)  # e.g. stance-1.0 has infinite knee bounds: keys must still hash
+        assert len(st.cases) >= 1 and all(len(c.key) == 16 for c in st.cases), f

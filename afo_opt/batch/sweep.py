@@ -78,7 +78,7 @@ def case_key(scenario: Scenario, job: str) -> str:
     """Hash of a case's canonical inputs: every scenario value (not ``name``) and the job."""
     canon = scenario.model_dump(mode="json", exclude={"name", "sweep"})
     canon["job"] = job
-    text = json.dumps(canon, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    text = json.dumps(canon, sort_keys=True, separators=(",", ":"))  # inf bounds as Infinity
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
