@@ -145,3 +145,10 @@ def test_fatrop_staged_form_reaches_the_same_optimum(scenario, plans):
         assert p.objective == pytest.approx(ref.objective, rel=1e-8)
         np.testing.assert_allclose(p.x, ref.x, atol=1e-5)
         assert np.max(np.abs(p.defects())) < 1e-8
+
+
+def test_pd_simulation_guess_reaches_the_same_optimum(scenario, plans):
+    """Seeded by a simulation of the paper's PD law (eq 9-12) instead of the kinematic guess."""
+    p = plan_from_scenario(scenario, guess="pd")
+    assert p.success
+    assert p.objective == pytest.approx(plans[50, "hermite-simpson"].objective, rel=1e-9)

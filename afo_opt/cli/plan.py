@@ -22,7 +22,7 @@ def plan(
     transcription: Optional[str] = typer.Option(None, "--transcription", help="hermite-simpson | trapezoidal."),
     solver: Optional[str] = typer.Option(None, "--solver", help="ipopt | fatrop."),
     step_time: Optional[float] = typer.Option(None, "--step-time", help="Fix the step time (cadence), s; default free in bounds."),
-    guess: Optional[Path] = typer.Option(None, "--guess", help="Seed the solver with a previous plan (its directory or plan.json)."),
+    guess: Optional[str] = typer.Option(None, "--guess", help="Initial guess: kinematic (default), pd (simulated paper PD law) or a previous plan (directory or plan.json)."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write plan.png."),
     codegen: bool = typer.Option(False, "--codegen", help="Compile the solver to C once (tens of seconds) and reuse it from the disk cache."),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="Show the solver's output."),
@@ -45,10 +45,10 @@ def plan(
     opts = options_from_scenario(scenario)
     changes = {k: v for k, v in (("intervals", intervals), ("transcription", transcription), ("solver", solver)) if v is not None}
     opts = replace(opts, verbose=verbose, codegen=codegen or opts.codegen, **changes)
-    seed = None
-    if guess is not None:
+    seed = guess if guess in ("kinematic", "pd") else None
+    if guess is not None and seed is None:
         try:
-            seed = Plan.load(guess)
+            seed = Plan.load(Path(guess))
         except ValueError as exc:
             fail(str(exc))
     progress = (lambda m: err_console.print(m, markup=False, highlight=False)) if verbose else None

@@ -19,7 +19,7 @@ import numpy as np
 from ..model import LegModel
 from ..params import actuators_from_joint_torques
 
-__all__ = ["Guess", "kinematic_guess", "guess_from_plan"]
+__all__ = ["Guess", "kinematic_guess", "pd_simulation_guess", "guess_from_plan"]
 
 
 @dataclass(frozen=True)
@@ -73,6 +73,45 @@ def kinematic_guess(
         T = leg.inverse_dynamics(x[k, :2], x[k, 2:], np.zeros(2))
         u[k] = actuators_from_joint_torques(T[0], T[1])
     return Guess(duration_s, t, x, u)
+
+
+def pd_simulation_guess(
+    leg: LegModel,
+    x0: np.ndarray,
+    speed_mps: float,
+    alpha_end_rad: float | None = None,
+    omega_radps: float = 50.0,
+    torque_limit_Nm: float | None = 300.0,
+) -> Guess | None:
+    """A stance simulated under the paper's leg-coordinate PD law (eq 9-12, poles of eq 16).
+
+    From ``x0`` until kick-out (``alpha_end_rad``, default the mirror of the start), with
+    the reference ``lm_ref``, ``v_ly_ref = speed_mps``. None when the simulation does
+    not reach kick-out (the caller then falls back to :func:`kinematic_guess`).
+    """
+    from ..controllers.base import ConstantSpeedReference
+    from ..controllers.pd import LegPDController
+    from ..simulate import simulate_stance
+
+    ref = ConstantSpeedReference(lm_ref_m=leg.params.lm_ref_m, v_ly_ref_mps=speed_mps)
+    ctrl = LegPDController(leg, ref, omega_radps=omega_radps)
+    x0 = np.asarray(x0, dtype=float)
+    try:
+        traj = simulate_stance(
+            leg, ctrl, x0[:2], x0[2:], reference=ref, alpha_end_rad=alpha_end_rad, torque_limit_Nm=torque_limit_Nm,
+            max_duration_s=3.0,
+        )  # fmt: skip
+    except ValueError:
+        return None
+    if not traj.success or traj.n_samples < 3:
+        return None
+    c = traj.columns
+    t = np.asarray(c["t_s"], dtype=float)
+    t, keep = np.unique(t, return_index=True)
+    d12, d1 = np.asarray(c["dtheta12_radps"])[keep], np.asarray(c["dtheta1_radps"])[keep]
+    x = np.stack([np.asarray(c["theta1_rad"])[keep], np.asarray(c["theta2_rad"])[keep], d1, d12 - d1], axis=1)
+    u = np.stack([np.asarray(c["tau1_Nm"])[keep], np.asarray(c["tau12_Nm"])[keep]], axis=1)
+    return Guess(float(t[-1] - t[0]), t - t[0], x, u)
 
 
 def guess_from_plan(plan, duration_s: float | None = None, samples: int = 201) -> Guess:

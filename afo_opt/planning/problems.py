@@ -45,7 +45,7 @@ import numpy as np
 from ..dynamics_casadi import CasadiLegDynamics
 from ..model import LegModel
 from ..params import LegParameters
-from .guess import Guess, guess_from_plan, kinematic_guess
+from .guess import Guess, guess_from_plan, kinematic_guess, pd_simulation_guess
 from .plan import Plan
 from .transcription import get_transcription
 
@@ -660,6 +660,11 @@ def _cached_kinematic_guess(params: LegParameters, T: float, a0: float, a1: floa
     return kinematic_guess(LegModel.from_params(params), T, a0, a1, lm0, lm1)
 
 
+@functools.lru_cache(maxsize=64)
+def _cached_pd_guess(params: LegParameters, x0: tuple, speed_mps: float, alpha_end: float) -> Guess | None:
+    return pd_simulation_guess(LegModel.from_params(params), np.array(x0), speed_mps, alpha_end)
+
+
 def _T_bounds(duration_s) -> tuple[tuple[float, float], float]:
     if isinstance(duration_s, (tuple, list)):
         lo, hi = float(duration_s[0]), float(duration_s[1])
@@ -690,7 +695,7 @@ def plan_stance(
     end_leg_angle_rad: float | None = None,
     options: PlanOptions | None = None,
     spring: SpringSpec | None = None,
-    guess: Plan | Guess | None = None,
+    guess: Plan | Guess | str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> Plan:
     """One stance from ``start`` to ``end`` (or a free end posture within the bounds).
@@ -708,13 +713,18 @@ def plan_stance(
     if end is None and end_leg_angle_rad is None and duration_s is None:
         end = e0
     Tb, Tg = _T_bounds(T0 if duration_s is None else duration_s)
+    a_end = end.alpha_rad if end is not None else (end_leg_angle_rad if end_leg_angle_rad is not None else math.pi - start.alpha_rad)
+    lm0 = 2 * params.l_m * math.cos(0.5 * start.theta2_rad)
+    g = None
     if isinstance(guess, Plan):
         g = guess_from_plan(guess, Tg)
     elif isinstance(guess, Guess):
         g = guess
-    else:
-        a_end = end.alpha_rad if end is not None else (end_leg_angle_rad if end_leg_angle_rad is not None else math.pi - start.alpha_rad)
-        lm0 = 2 * params.l_m * math.cos(0.5 * start.theta2_rad)
+    elif guess == "pd":
+        g = _cached_pd_guess(params, tuple(start.x), lm0 * abs(start.alpha_rad - a_end) / Tg, a_end)
+    elif guess not in (None, "kinematic"):
+        raise PlanningError(f"guess: expected a Plan, a Guess, 'kinematic' or 'pd', got {guess!r}")
+    if g is None:
         lm1 = 2 * params.l_m * math.cos(0.5 * end.theta2_rad) if end is not None else lm0
         g = _cached_kinematic_guess(params, Tg, start.alpha_rad, a_end, lm0, lm1)
     return _solve(
@@ -730,7 +740,7 @@ def plan_periodic_step(
     step_time_bounds_s: tuple[float, float] = (0.5, 1.0),
     options: PlanOptions | None = None,
     spring: SpringSpec | None = None,
-    guess: Plan | Guess | None = None,
+    guess: Plan | Guess | str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> Plan:
     """A periodic step at mean speed ``speed_mps`` (step length / step time), Section V with E4.
@@ -748,13 +758,20 @@ def plan_periodic_step(
     Tb, Tg = _T_bounds(step_time_s if step_time_s is not None else step_time_bounds_s)
     if step_time_s is None:
         Tg = min(max(0.65, Tb[0]), Tb[1])
+    lm = params.lm_ref_m
+    d = min(speed_mps * Tg, 1.6 * lm)
+    alpha0 = math.acos(-0.5 * d / lm)
+    g = None
     if isinstance(guess, Plan):
         g = guess_from_plan(guess, Tg)
     elif isinstance(guess, Guess):
         g = guess
-    else:
-        lm = params.lm_ref_m
-        d = min(speed_mps * Tg, 1.6 * lm)
-        alpha0 = math.acos(-0.5 * d / lm)
+    elif guess == "pd":
+        thm = math.acos(lm / (2 * params.l_m))
+        rate = -speed_mps / (2 * params.l_m * math.cos(thm))
+        g = _cached_pd_guess(params, (alpha0 - thm, 2 * thm, rate, 0.0), speed_mps, math.pi - alpha0)
+    elif guess not in (None, "kinematic"):
+        raise PlanningError(f"guess: expected a Plan, a Guess, 'kinematic' or 'pd', got {guess!r}")
+    if g is None:
         g = _cached_kinematic_guess(params, Tg, alpha0, math.pi - alpha0, lm, lm)
     return _solve(params, opts, "periodic-step", True, spring, None, None, Tb, Tg, g, None, speed_mps, progress)

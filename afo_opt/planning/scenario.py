@@ -64,7 +64,7 @@ def plan_from_scenario(
     passive: bool | None = None,
     optimize_spring: bool | None = None,
     options: PlanOptions | None = None,
-    guess: Plan | None = None,
+    guess: Plan | str | None = None,
     progress: Callable[[str], None] | None = None,
     **option_overrides: Any,
 ) -> Plan:
