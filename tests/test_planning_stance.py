@@ -152,3 +152,18 @@ def test_pd_simulation_guess_reaches_the_same_optimum(scenario, plans):
     p = plan_from_scenario(scenario, guess="pd")
     assert p.success
     assert p.objective == pytest.approx(plans[50, "hermite-simpson"].objective, rel=1e-9)
+
+
+def test_work_and_rate_terms_trade_effort_as_weighted():
+    """Adding a weighted term lowers that term's value and raises the plain effort (optimality trade-off)."""
+    base = PlanOptions(intervals=20)
+    ref = plan_stance(options=base)
+    work = plan_stance(options=PlanOptions(intervals=20, w_work=50.0))
+    rate = plan_stance(options=PlanOptions(intervals=20, w_rate=1e-3))
+    for p in (ref, work, rate):
+        assert p.success
+        assert sum(p.objective_terms.values()) == pytest.approx(p.objective, rel=1e-9)
+    assert work.metrics["positive_work_active_J"] < ref.metrics["positive_work_active_J"]
+    assert rate.objective_terms["torque_rate"] / 1e-3 < plan_stance(options=PlanOptions(intervals=20, w_rate=1e-9)).objective_terms["torque_rate"] / 1e-9
+    for p in (work, rate):
+        assert p.metrics["int_tau1_sq_N2m2s"] + p.metrics["int_tau12_sq_N2m2s"] >= ref.objective * (1 - 1e-9)
