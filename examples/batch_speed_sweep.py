@@ -24,8 +24,12 @@ def main() -> None:
     print(f"{'v_ref m/s':>9} {'status':>7} {'mean v m/s':>10} {'rms v_ly err':>12} {'peak tau1 Nm':>12}")
     with open(first.csv_path, newline="") as fh:
         for row in csv.DictReader(fh):
+            v = float(row["stance.speed_mps"])
+            if row["status"] != "ok":  # a failed case is a row with its reason, not a crash
+                print(f"{v:9.2f} {row['status']:>7} {row['message']}")
+                continue
             print(
-                f"{float(row['stance.speed_mps']):9.2f} {row['status']:>7} {float(row['mean_speed_mps']):10.3f} "
+                f"{v:9.2f} {row['status']:>7} {float(row['mean_speed_mps']):10.3f} "
                 f"{float(row['rms_v_ly_error_mps']):12.3f} {float(row['peak_tau1_Nm']):12.1f}"
             )
     print(f"report: {first.csv_path}")
