@@ -28,8 +28,13 @@ Every failure leaves ``success=False`` and a one-line ``message``. Nothing is
 printed; pass ``progress`` (a callable of the elapsed simulated time) to
 follow a long run.
 
-Passive elements: a controller with a method ``passive_torque_Nm(q, v)``
-(e.g. the biarticular spring) has that part of its command re-evaluated at
+Actuation (:data:`afo_opt.controllers.base.ACTUATIONS`): torque limits clip
+``(tau1, tau12)``, except the spring of a ``"passive-spring"`` controller
+(never clipped) and a ``"joint"`` controller's commands, clipped as joint
+torques ``(T1, T2)``.
+
+Passive elements: a ``"passive-spring"`` controller with a method ``passive_torque_Nm(q, v)``
+(the biarticular spring) has that part of its command re-evaluated at
 every integrator stage, as a physical spring acts continuously; its
 ``command`` still returns the total torque at the sample instant, and only the
 rest (the motor part) is held over the control period.
@@ -50,7 +55,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import leg_coords as lc
-from .controllers.base import Controller, Reference, saturate
+from .controllers.base import Controller, Reference, controller_actuation
 from .model import LegModel
 from .params import S_ACT
 from .results import TIME_SERIES_COLUMNS, time_series_columns, write_csv_atomic, write_json_atomic
@@ -305,8 +310,11 @@ def integrate_stance(
     dt = 1.0 / control_rate_Hz
     h = dt / int(substeps)
     n_ticks = int(math.ceil(max_duration_s * control_rate_Hz - 1e-9))
-    limited = getattr(controller, "limited_actuators", (True, True))
-    passive_fn = getattr(controller, "passive_torque_Nm", None)
+    actuation = controller_actuation(controller)
+    lim1 = torque_limit_Nm
+    lim12 = None if actuation == "passive-spring" else torque_limit_Nm
+    joint_limits = torque_limit_Nm is not None and actuation == "joint"
+    passive_fn = getattr(controller, "passive_torque_Nm", None) if actuation == "passive-spring" else None
     passive = None if passive_fn is None else (lambda qq, vv: np.asarray(passive_fn(qq, vv), dtype=float))
     fmt = {"alpha_end": alpha_end, "lm_min": lm_min, "floor_m": floor_m}
 
@@ -323,24 +331,40 @@ def integrate_stance(
     for k in range(n_ticks):
         t_local = k * dt
         q, v = x[:2].copy(), x[2:].copy()
+        failure = None
         try:
             cmd = controller.command(t_local, q, v)
             tau_raw = np.array([float(cmd.tau1_Nm), float(cmd.tau12_Nm)])
         except Exception as exc:  # a controller failure ends the run with its reason, not a traceback
-            run.status, run.message = "controller_error", f"controller error at t={t_local:.4f} s: {exc}"
+            failure = ("controller_error", f"controller error at t={t_local:.4f} s: {exc}")
+        else:
+            if not np.all(np.isfinite(tau_raw)):
+                failure = ("non_finite_torque", f"controller returned a non-finite torque {tau_raw.tolist()} at t={t_local:.4f} s")
+        if failure is not None:
+            # Keep the state reached, with the torque applied up to it (none on the first tick),
+            # so every run has at least one sample.
+            run.status, run.message = failure
+            run.t_s.append(t0_s + t_local)
+            run.q.append(q)
+            run.v.append(v)
+            run.tau.append(tau_last)
+            run.saturated.append(run.saturated[-1] if run.saturated else False)
+            run.info.append({})
             break
-        if not np.all(np.isfinite(tau_raw)):
-            run.status = "non_finite_torque"
-            run.message = f"controller returned a non-finite torque {tau_raw.tolist()} at t={t_local:.4f} s"
-            break
-        lim1 = torque_limit_Nm if limited[0] else None
-        lim12 = torque_limit_Nm if limited[1] else None
-        t1, _, s1 = saturate(tau_raw[0], 0.0, lim1)
-        _, t12, s12 = saturate(0.0, tau_raw[1], lim12)
-        tau = np.array([t1, t12])
+        if joint_limits:
+            # Joint-torque controllers (a monoarticular knee motor): the limit is on (T1, T2).
+            T = S_ACT @ tau_raw
+            T_clipped = np.clip(T, -torque_limit_Nm, torque_limit_Nm)
+            tau = np.array([T_clipped[0] - T_clipped[1], T_clipped[1]])
+            clipped = bool(np.any(T_clipped != T))
+        else:
+            tau1 = tau_raw[0] if lim1 is None else min(max(tau_raw[0], -lim1), lim1)
+            tau12 = tau_raw[1] if lim12 is None else min(max(tau_raw[1], -lim12), lim12)
+            tau = np.array([tau1, tau12])
+            clipped = bool(tau1 != tau_raw[0] or tau12 != tau_raw[1])
         # A passive element (spring) acts continuously: hold only the active part of the command.
         tau_active = tau if passive is None else tau - passive(q, v)
-        sat = bool(s1 or s12 or cmd.saturated)
+        sat = clipped or bool(cmd.saturated)
         run.ticks += 1
         run.saturations += int(sat)
         run.t_s.append(t0_s + t_local)
@@ -500,8 +524,7 @@ def simulate_stance(
         substeps: RK4 steps per control period.
         max_duration_s: Give up (status ``max_duration``) after this long, s.
         torque_limit_Nm: Per-actuator limit ``|tau| <= limit`` applied by the
-            simulator (actuators a controller marks unlimited in its
-            ``limited_actuators`` attribute, e.g. a passive spring, are not clipped).
+            simulator, by the controller's actuation (module docstring).
         floor_m: Hip height below which the run fails, m.
         min_leg_length_m: Leg length below which the leg has collapsed; default ``l1 + l2`` halved.
         progress: Called with the simulated time after each control period.
@@ -529,6 +552,7 @@ def simulate_stance(
     }]  # fmt: skip
     meta = {
         "kind": "stance", "controller": getattr(controller, "name", type(controller).__name__),
+        "actuation": controller_actuation(controller),
         "control_rate_Hz": control_rate_Hz, "substeps": substeps, "torque_limit_Nm": torque_limit_Nm,
         "max_duration_s": max_duration_s, "floor_m": floor_m,
         "q0": np.asarray(q0, float).tolist(), "v0": np.asarray(v0, float).tolist(),

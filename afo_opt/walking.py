@@ -45,7 +45,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import leg_coords as lc
-from .controllers.base import Controller, Reference
+from .controllers.base import Controller, Reference, controller_actuation
 from .gains import StepGains, step_gains_from_poles
 from .leg_coords import SingularPostureError
 from .model import LegModel
@@ -293,6 +293,7 @@ def simulate_walk(
         counters["leg_changes"] = sum(1 for r in records if "pendulum_start_next" in r)
     meta = {
         "kind": "walk", "controller": getattr(controller, "name", type(controller).__name__),
+        "actuation": controller_actuation(controller),
         "steps_requested": n_steps, "speed_mps": options.speed_mps, "control_rate_Hz": options.control_rate_Hz,
         "substeps": options.substeps, "torque_limit_Nm": options.torque_limit_Nm, "fixed_point": options.fixed_point,
         "step_plan": plan.as_dict(),

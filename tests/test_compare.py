@@ -30,6 +30,11 @@ def test_every_variant_ran_in_order(comparison):
     assert [r.name for r in comparison.results] == list(VARIANTS)
     for r in comparison.results:
         assert r.trajectory is not None and r.metrics is not None, r.error
+    # Mono-Bi actuators of 200 N m carry the walk; joint motors of 200 N m cannot hold the ankle
+    # (it needs T1 = tau1 + tau12): the biarticular design's point, and a row, not an error.
+    by = {r.name: r for r in comparison.results}
+    assert all(by[v].success for v in ("qp", "qp-passive", "pd", "passive"))
+    assert not by["cartesian"].success
 
 
 def test_metrics_match_an_independent_computation_from_the_time_series(comparison):
@@ -52,14 +57,15 @@ def test_metrics_match_an_independent_computation_from_the_time_series(compariso
         else:
             powers = [c["tau1_Nm"] * d1, c["tau12_Nm"] * d12]
         work = sum(trapezoid(np.clip(p, 0.0, None), t) for p in powers)
-        assert m.steps == int(c["step"].max()) + 1 == 2
-        assert m.active_positive_work_per_step_J == pytest.approx(work / 2, rel=1e-9)
+        assert m.steps == int(c["step"].max()) + 1
+        assert m.steps == 2 or not m.success
+        assert m.active_positive_work_per_step_J == pytest.approx(work / m.steps, rel=1e-9)
         assert m.active_mean_power_W == pytest.approx(work / T, rel=1e-9)
         assert m.min_grf_y_N == pytest.approx(c["grf_y_N"].min())
-        # Torques never exceed the limit on an active actuator.
-        assert np.abs(c["tau1_Nm"]).max() <= 200.0 + 1e-6
-        if ACTUATION[r.name] == "mono-bi":
-            assert np.abs(c["tau12_Nm"]).max() <= 200.0 + 1e-6
+        # Torques never exceed the limit on an active actuator (joint motors for cartesian).
+        limited = {"mono-bi": ("tau1_Nm", "tau12_Nm"), "passive-spring": ("tau1_Nm",), "joint": ("T1_Nm", "T2_Nm")}
+        for name in limited[ACTUATION[r.name]]:
+            assert np.abs(c[name]).max() <= 200.0 + 1e-6, (r.name, name)
 
 
 def test_passive_variants_tau12_is_exactly_the_spring(comparison):

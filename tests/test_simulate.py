@@ -119,7 +119,20 @@ def test_non_finite_torque_stops_cleanly(paper_model):
     tr = simulate_stance(paper_model, _Const(tau=(10.0, 10.0), fail_at=0.05), [1.8, 0.4], [0.0, 0.0])
     assert tr.status == "non_finite_torque" and not tr.success
     assert all(np.all(np.isfinite(tr.columns[k])) for k in TIME_SERIES_COLUMNS)
-    assert abs(tr.columns["t_s"][-1] - 0.049) < 1e-12
+    # The state reached at the failing tick is kept, with the torque held up to it.
+    assert abs(tr.columns["t_s"][-1] - 0.05) < 1e-12
+    assert tr.columns["tau1_Nm"][-1] == 10.0 and tr.columns["tau12_Nm"][-1] == 10.0
+
+
+def test_failure_on_the_first_tick_keeps_the_start_state(paper_model):
+    """A controller that fails at once still gives a one-sample run (no empty table), in a walk too."""
+    from afo_opt.walking import WalkOptions, simulate_walk
+
+    tr = simulate_stance(paper_model, _Const(fail_at=0.0), [1.8, 0.4], [0.0, 0.0])
+    assert tr.status == "non_finite_torque" and tr.n_samples == 1
+    assert tr.columns["theta1_rad"][0] == 1.8 and tr.columns["tau1_Nm"][0] == 0.0
+    walk = simulate_walk(paper_model, _Const(fail_at=0.0), WalkOptions(steps=3))
+    assert not walk.success and walk.n_samples == 1 and walk.status == "non_finite_torque"
 
 
 def test_controller_exception_is_a_status(paper_model):
@@ -153,7 +166,7 @@ class _Spring:
     """A pure biarticular spring, declared passive so the simulator applies it continuously."""
 
     name = "spring"
-    limited_actuators = (True, False)
+    actuation = "passive-spring"
 
     def __init__(self, K=550.0, th0=1.7):
         self.K, self.th0 = K, th0

@@ -13,7 +13,23 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Command", "Controller", "Reference", "ReferenceSample", "ConstantSpeedReference", "saturate"]
+__all__ = [
+    "ACTUATIONS",
+    "Command",
+    "Controller",
+    "Reference",
+    "ReferenceSample",
+    "ConstantSpeedReference",
+    "controller_actuation",
+    "saturate",
+]
+
+#: How a controller's torques are produced (its optional ``actuation`` attribute):
+#: ``"mono-bi"`` two motors ``(tau1, tau12)`` (default); ``"passive-spring"`` a motor ``tau1``
+#: and the biarticular spring as ``tau12`` (never clipped; with a ``passive_torque_Nm(q, v)``
+#: method the simulator applies it continuously); ``"joint"`` joint motors ``(T1, T2)``
+#: (a monoarticular knee motor; limits apply to ``T1, T2``).
+ACTUATIONS = ("mono-bi", "passive-spring", "joint")
 
 
 @dataclass(frozen=True)
@@ -89,7 +105,9 @@ class Controller(Protocol):
     ``reset`` is called at the start of every stance (with the stance's
     initial state); ``command`` once per control tick. ``stats`` returns
     counters for the run summary (saturations, guard activations, solver
-    fallbacks), all plain numbers.
+    fallbacks), all plain numbers. An optional ``actuation`` attribute (one of
+    :data:`ACTUATIONS`, default ``"mono-bi"``) says which actuators the torques
+    stand for.
     """
 
     name: str
@@ -99,6 +117,14 @@ class Controller(Protocol):
     def command(self, t_s: float, q: np.ndarray, v: np.ndarray) -> Command: ...
 
     def stats(self) -> dict[str, float]: ...
+
+
+def controller_actuation(controller: object) -> str:
+    """The controller's :data:`ACTUATIONS` entry (``"mono-bi"`` when it declares none)."""
+    actuation = getattr(controller, "actuation", "mono-bi")
+    if actuation not in ACTUATIONS:
+        raise ValueError(f"controller actuation: expected one of {ACTUATIONS}, got {actuation!r}")
+    return actuation
 
 
 def saturate(tau1_Nm: float, tau12_Nm: float, limit_Nm: float | None) -> tuple[float, float, bool]:

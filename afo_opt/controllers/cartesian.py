@@ -55,6 +55,9 @@ class CartesianPDController:
         gains: Explicit gains instead of ``omega``.
     """
 
+    #: Commands joint torques (T1, T2) directly: limits and work are per joint motor.
+    actuation = "joint"
+
     def __init__(
         self, model: LegModel, reference: Reference, omega_radps: float = 50.0,
         velocity_reference: str = "horizontal", gains: PDGains | None = None,

@@ -100,7 +100,8 @@ class PassiveSpringController:
     """
 
     #: The spring is not a motor: the simulator's torque limit applies to ``tau1`` only.
-    limited_actuators = (True, False)
+    #: tau12 is the spring: not a motor, never clipped, its work is free (afo_opt.metrics).
+    actuation = "passive-spring"
 
     def __init__(
         self, model: LegModel, reference: Reference, K_fix_Nmprad: float = DEFAULT_K_FIX_NMPRAD,

@@ -151,11 +151,8 @@ class QPController:
         self.torque_limit_Nm = torque_limit_Nm
         self.passive = passive
         self.fallback = fallback
-        # The simulator must not clip the passive spring (see afo_opt.simulate).
-        self.limited_actuators = (True, passive is None)
-        if passive is None:
-            # No spring: the simulator holds the whole command (it looks this attribute up).
-            self.passive_torque_Nm = None
+        # With the spring, tau12 is not a motor: the simulator never clips it (afo_opt.simulate).
+        self.actuation = "passive-spring" if passive is not None else "mono-bi"
         self.solver_name = solver
         self._backend = self._make_backend(solver)
         self._retry = None if retry_solver is None else self._make_backend(retry_solver)
