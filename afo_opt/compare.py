@@ -51,7 +51,8 @@ class VariantResult:
         metrics: Its metrics; None only when the run could not start (see ``error``).
         trajectory: The simulated run (a :class:`afo_opt.simulate.Trajectory`), None if it could not start.
         error: Why the run could not start (bad controller options), else empty.
-        wall_time_s: Wall-clock time of the run, in seconds.
+        wall_time_s: Wall-clock time of the run, in seconds (in ``compare.json``'s timing,
+            not in ``compare.csv``, which stays byte-identical for the same inputs).
         tracks_plan: Whether this variant tracked the plan rather than the constant-speed reference.
     """
 
@@ -74,7 +75,6 @@ class VariantResult:
         else:
             row.update({name: math.nan for name in RunMetrics.__dataclass_fields__})
             row.update(success=False, status="not_run", message=self.error, steps=0, qp_fallbacks=0)
-        row["wall_time_s"] = self.wall_time_s
         return row
 
 
@@ -103,7 +103,7 @@ class Comparison:
         }
         for r in self.results:
             for key, value in r.row().items():
-                if key not in ("variant", "wall_time_s", "message"):
+                if key not in ("variant", "message"):
                     out[f"{r.name}.{key}"] = value
         return out
 
@@ -135,6 +135,7 @@ class Comparison:
                 "theta12_0_rad": sc.controller.theta12_0_rad,
                 "plan": self.plan_summary,
                 "variants": rows,
+                "timing": {"wall_time_s": {r.name: r.wall_time_s for r in self.results}},
             },
         )
         if plots:

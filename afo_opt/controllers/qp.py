@@ -276,9 +276,14 @@ class QPController:
             "qp_grf_limited": self._grf_limited,
             "qp_retries": self._retries,
             "qp_retry_successes": self._retry_successes,
-            "qp_mean_solve_us": 1e6 * self._solve_time_sum / n,
-            "qp_max_solve_us": 1e6 * self._solve_time_max,
             "qp_mean_iterations": self._iter_sum / n,
+        }
+
+    def timing(self) -> dict[str, float]:
+        """Wall-clock solve times in microseconds (kept out of :meth:`stats`, so result files stay reproducible)."""
+        return {
+            "qp_mean_solve_us": 1e6 * self._solve_time_sum / max(self._ticks, 1),
+            "qp_max_solve_us": 1e6 * self._solve_time_max,
         }
 
 
