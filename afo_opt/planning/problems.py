@@ -34,6 +34,7 @@ import functools
 import hashlib
 import math
 import os
+import platform
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -170,6 +171,11 @@ def _smooth_pos(p, eps: float = 1.0):
     return 0.5 * (p + ca.sqrt(p * p + eps * eps))
 
 
+#: gcc flags of code generation: -O3 -march=native measured 4.9 ms against 5.8 (-O1) and 7.8 (SX
+#: virtual machine) on stance-1.0 with fatrop, for 142 s against 45 s of compilation (once, cached).
+JIT_FLAGS = ["-O3", "-march=native"]
+
+
 def cache_dir() -> Path:
     """Where compiled solvers are kept: ``$AFO_OPT_CACHE`` or ``~/.cache/afo-opt/solvers``."""
     env = os.environ.get("AFO_OPT_CACHE")
@@ -188,14 +194,16 @@ def _make_solver(name: str, nlp: dict, sopts: dict, opts: "PlanOptions", key: tu
     """``nlpsol``; with ``opts.codegen`` JIT-compiled once and then loaded from the disk cache."""
     if not opts.codegen:
         return ca.nlpsol("plan", name, nlp, sopts)
-    digest = hashlib.sha256((_source_hash() + repr(key) + repr(sorted(sopts.items()))).encode()).hexdigest()[:24]
+    # -march=native binaries belong to this machine: the key names it.
+    where = f"{platform.machine()}-{platform.node()}-{JIT_FLAGS}"
+    digest = hashlib.sha256((_source_hash() + where + repr(key) + repr(sorted(sopts.items()))).encode()).hexdigest()[:24]
     path = cache_dir() / f"plan-{name}-{digest}.casadi"
     if path.is_file():
         try:
             return ca.Function.load(str(path))
         except Exception:  # a damaged cache entry is rebuilt, never trusted
             pass
-    jit = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}, "jit_serialize": "embed"}
+    jit = {"jit": True, "compiler": "shell", "jit_options": {"flags": JIT_FLAGS, "verbose": False}, "jit_serialize": "embed"}
     solver = ca.nlpsol("plan", name, nlp, {**sopts, **jit})
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(f".{os.getpid()}.tmp")
