@@ -95,6 +95,17 @@ class ProblemFileError(ValueError):
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
 
+    @model_validator(mode="after")
+    def _no_nan(self) -> "_Section":
+        # NaN is never a value (a NaN threshold would silently never fire); infinity is
+        # allowed where a key documents it as "no bound".
+        for name in type(self).model_fields:
+            value = getattr(self, name)
+            values = value if isinstance(value, (tuple, list)) else (value,)
+            if any(isinstance(v, float) and math.isnan(v) for v in values):
+                raise ValueError(f"{name}: must be a number, got nan")
+        return self
+
 
 def _finite(name: str, value: float) -> float:
     if not math.isfinite(value):
@@ -159,6 +170,16 @@ class StanceSection(_Section):
     kick_out_alpha_rad: float | None = None
     floor_m: float = 0.0
     min_leg_length_m: float | None = Field(None, gt=0.0)
+
+    @field_validator(
+        "omega_radps", "control_rate_Hz", "torque_limit_Nm", "max_duration_s", "kick_out_alpha_rad", "floor_m",
+        "min_leg_length_m",
+    )
+    @classmethod
+    def _finite(cls, v: float | None) -> float | None:
+        if v is not None and not math.isfinite(v):
+            raise ValueError(f"must be finite (leave the key out for the default), got {v!r}")
+        return v
 
     @field_validator("speed_mps")
     @classmethod

@@ -39,6 +39,9 @@ def test_every_shipped_problem_file_loads(path):
         ("[start]\ntheta2_rad = 0.0\n", "start.theta2_rad: knee angle must lie in (0, pi)"),
         ("[walk]\nsteps = 0\n", "walk.steps: Input should be greater than or equal to 1"),
         ("[model\n", "not valid TOML"),
+        ("[stance]\nfloor_m = nan\n", "stance.floor_m: must be finite"),
+        ("[stance]\nkick_out_alpha_rad = inf\n", "stance.kick_out_alpha_rad: must be finite"),
+        ("[controller]\ntheta12_0_rad = nan\n", "controller.theta12_0_rad: must be a number, got nan"),
     ],
 )
 def test_bad_files_give_one_line_naming_file_and_key(tmp_path, text, expected):
