@@ -367,7 +367,7 @@ class PlanSection(_Section):
     knee_min_rad: float = 0.1
     knee_max_rad: float = 2.8
     leg_length_constraint: bool = True
-    lm_min_m: float = 0.3
+    lm_min_m: float = 0.6
     lm_max_m: float = 0.8
     unilateral: bool = True
     friction_cone: bool = True

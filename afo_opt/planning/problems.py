@@ -15,7 +15,8 @@ Periodic step (Section V, CONVENTIONS.md E4): the hip's position and velocity
 are continuous through the leg change, and the new foot is the step length
 ``d`` ahead of the old one, so the start state relative to the new foot is
 fixed by the end state: ``hip(x_0) = hip(x_N) - (d, 0)`` and
-``dhip(x_0) = dhip(x_N)``, with ``d = V T`` for the mean speed ``V``. This is
+``dhip(x_0) = dhip(x_N)``, with ``d = V T`` for the mean speed ``V``; and the hip
+passes over the foot (behind it at touch-down, ahead at kick-out). This is
 eq 21-24 (with E4) composed with eq 25-28, written in Cartesian form; the tests
 check it through :func:`afo_opt.step_to_step.leg_change`.
 
@@ -127,7 +128,7 @@ class PlanOptions:
     w_work: float = 0.0
     w_rate: float = 0.0
     knee_bounds_rad: tuple[float, float] = (0.1, 2.8)
-    leg_length_bounds_m: tuple[float, float] | None = (0.3, 0.8)
+    leg_length_bounds_m: tuple[float, float] | None = (0.6, 0.8)
     friction_mu: float | None = 1.0
     unilateral: bool = True
     hip_min_y_m: float | None = 0.2
@@ -371,6 +372,8 @@ class _Builder:
             hip0, hipN = dyn.hip_position(x0[:2]), dyn.hip_position(X[N][:2])
             cons(hip0 - hipN + ca.vertcat(V * Tk[N], 0.0), 0.0, 0.0, "periodic_hip_position")
             cons(dyn.hip_velocity(x0[:2], x0[2:]) - dyn.hip_velocity(X[N][:2], X[N][2:]), 0.0, 0.0, "periodic_hip_velocity")
+            # A walking step vaults over the foot: hip behind it at touch-down, ahead at kick-out.
+            cons(ca.vertcat(-hip0[0], hipN[0]), 0.0, ca.inf, "hip_passes_over_foot")
         J = run_int[3] + w_rate * rate_int
         gg = ca.vertcat(*g)
         self.glabel_array = np.array(self.glabels)
