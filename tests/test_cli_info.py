@@ -47,3 +47,11 @@ def test_unknown_option_is_exit_2_without_traceback():
     r = run("info", "--bogus")
     assert r.returncode == 2
     assert "No such option" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_unwritable_output_is_exit_2_before_any_work(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    r = run("info", "--urdf", str(blocker / "leg.urdf"))
+    assert r.returncode == 2
+    assert r.stderr.startswith("error: --urdf: ") and len(r.stderr.strip().splitlines()) == 1

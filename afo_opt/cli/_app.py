@@ -43,6 +43,28 @@ def fail(message: str, code: int = EXIT_BAD_INPUT) -> NoReturn:
     raise CLIError(message, code)
 
 
+def check_out_dir(out: Path, option: str = "--out") -> None:
+    """Make sure ``out`` is a directory we can write, before any work is done (else exit 2).
+
+    It creates the (empty) directory; the outputs themselves are written
+    atomically, only once there is something to write.
+    """
+    import os
+    import tempfile
+
+    if out.exists() and not out.is_dir():
+        fail(f"{option}: {out} exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        # Permission bits say nothing for root or on special file systems: try a real file.
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        fail(f"{option}: cannot write to {out}: {exc.strerror or exc}")
+    if not os.access(out, os.W_OK):
+        fail(f"{option}: cannot write to {out}")
+
+
 def load_scenario(problem: Optional[Path]):
     """The scenario of ``--problem FILE``, or the built-in defaults (the paper's)."""
     from ..problem_file import ProblemFileError, Scenario, load_problem

@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from ._app import EXIT_FAILED, app, console, fail, load_scenario
+from ._app import EXIT_FAILED, app, check_out_dir, console, fail, load_scenario
 
 DEFAULT_PROBLEM = "compare.toml"
 
@@ -88,7 +88,8 @@ def compare(
         # Only the plan is wanted here: every variant keeps the scenario's start state.
         _, reference = apply_qp_options(scenario, None, plan)
         the_plan = reference.plan
-    elif make_plan:
+    check_out_dir(out)  # every input checked: now make sure the results can be written
+    if make_plan:
         from ..planning.scenario import plan_from_scenario
 
         with console.status(f"planning the periodic step at {scenario.stance.speed_mps:g} m/s"):

@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from ._app import app, console, load_scenario
+from ._app import app, check_out_dir, console, load_scenario
 
 
 @app.command()
@@ -20,7 +20,10 @@ def info(
     from .. import leg_coords as lc
     from ..gains import pd_gains_from_pole
     from ..model import LegModel, model_to_urdf
+    from ..results import write_text_atomic
 
+    if urdf is not None:
+        check_out_dir(urdf.parent, "--urdf")
     scenario = load_scenario(problem)
     params = scenario.leg_params()
     model = LegModel.from_params(params)
@@ -38,5 +41,5 @@ def info(
     table.add_row("nq (Pinocchio)", str(model.model.nq))
     console.print(table)
     if urdf is not None:
-        urdf.write_text(model_to_urdf(params), encoding="utf-8")
+        write_text_atomic(urdf, model_to_urdf(params))
         console.print(f"wrote {urdf}")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ._app import EXIT_FAILED, app, console, fail
+from ._app import EXIT_FAILED, app, check_out_dir, console, fail
 
 
 @app.command()
@@ -17,8 +17,7 @@ def reproduce(
     """Simulate the paper's stances (with and without the passive element) and walk, and draw its figures."""
     if steps < 2:
         fail(f"--steps: a walk needs at least 2 steps, got {steps}")
-    if out.exists() and not out.is_dir():
-        fail(f"--out: {out} exists and is not a directory")
+    check_out_dir(out)
     from ..plots import reproduce_paper
     from ..results import write_json_atomic
 

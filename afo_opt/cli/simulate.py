@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ._app import EXIT_FAILED, app, console, fail, load_scenario
+from ._app import EXIT_FAILED, app, check_out_dir, console, fail, load_scenario
 
 
 def scenario_with_overrides(scenario, **sections: dict):
@@ -89,6 +89,8 @@ def simulate(
         scenario, reference = apply_qp_options(scenario, qp_solver, plan)
 
     from ..walking import simulate_scenario
+
+    check_out_dir(out)  # every input checked: now make sure the results can be written
 
     try:
         traj = simulate_scenario(scenario, reference=reference)
