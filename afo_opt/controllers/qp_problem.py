@@ -41,6 +41,7 @@ from ..gains import pd_gains_from_pole
 from ..model import LegModel
 from ..params import S_ACT
 from .base import ReferenceSample
+from .pd import leg_pd_torques
 
 __all__ = ["ReferenceMode", "TickQP", "N_VAR", "N_ROW", "ROW_DYN", "ROW_TAU", "ROW_GRF"]
 
@@ -127,6 +128,7 @@ class TickQP:
         self.l_m = p.l_m
         self.pd_mass_kg = p.m0_kg  # M = m0 of eq 16
         gains = pd_gains_from_pole(omega_radps, self.pd_mass_kg)
+        self.gains = gains
         self.omega_radps = float(omega_radps)
         self.Kp, self.Kdx, self.Kdy = gains.Kp_Npm, gains.Kdx_Nspm, gains.Kdy_Nspm
         self.w_lx, self.w_ly = float(w_lx), float(w_ly)
@@ -184,14 +186,8 @@ class TickQP:
         s = math.sin(0.5 * th2)
         c = math.cos(0.5 * th2)
 
-        # Leg frame (eq 3-8 with E1); the paper PD force (eq 9-10) and torques J_leg^T f (eq 5, 11-12).
-        lm = 2.0 * l * c
-        v_lx = l * s * (d1 - d12)
-        v_ly = -l * c * (d1 + d12)
-        f_x = self.Kp * (ref.lm_m - lm) + self.Kdx * (ref.v_lx_mps - v_lx)
-        f_y = self.Kdy * (ref.v_ly_mps - v_ly)
-        t1_pd = l * (s * f_x - c * f_y)
-        t12_pd = l * (-s * f_x - c * f_y)
+        # The paper PD force (eq 9-10) and its torques J_leg^T f (eq 5, 11-12 with E1).
+        t1_pd, t12_pd, f_x, f_y = leg_pd_torques(th2, d1, d12, l, self.gains, ref.lm_m, ref.v_lx_mps, ref.v_ly_mps)
 
         # Dynamics rows: M ddq - S tau = -h (crba fills the upper triangle).
         m00, m01, _, m11 = pin.crba(model, data, q).ravel().tolist()
