@@ -24,23 +24,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from .metrics import Actuation, RunMetrics, compute_metrics
+from .metrics import RunMetrics, metrics_of
 from .results import write_csv_atomic, write_json_atomic
 
-__all__ = ["VARIANTS", "ACTUATION", "VariantResult", "Comparison", "compare_scenario"]
+__all__ = ["VARIANTS", "VariantResult", "Comparison", "compare_scenario"]
 
 #: Every variant, in the order the table shows them.
 VARIANTS: tuple[str, ...] = ("qp", "qp-passive", "pd", "passive", "cartesian")
-
-#: Which actuators do the work in each variant (see :mod:`afo_opt.metrics`).
-ACTUATION: dict[str, Actuation] = {
-    "qp": "mono-bi",
-    "qp-passive": "passive-spring",
-    "pd": "mono-bi",
-    "passive": "passive-spring",
-    "cartesian": "joint",
-}
-
 
 @dataclass(frozen=True)
 class VariantResult:
@@ -257,18 +247,7 @@ def compare_scenario(
         except ValueError as exc:  # options this controller rejects: a row, not a crash
             results.append(VariantResult(name, None, error=str(exc), tracks_plan=tracks_plan))
             continue
-        metrics = compute_metrics(
-            traj.columns,
-            speed_ref_mps=st.speed_mps,
-            lm_ref_m=params.lm_ref_m,
-            actuation=ACTUATION[name],
-            torque_limit_Nm=st.torque_limit_Nm,
-            success=traj.success,
-            status=traj.status,
-            message=traj.message,
-            counters=traj.counters,
-            weight_N=params.total_mass_kg * params.g_mps2,
-        )
+        metrics = metrics_of(traj, scenario)
         results.append(
             VariantResult(name, metrics, traj, wall_time_s=time.perf_counter() - t0, tracks_plan=tracks_plan)
         )

@@ -22,7 +22,7 @@ from typing import Any, Literal, Mapping
 
 import numpy as np
 
-__all__ = ["Actuation", "RunMetrics", "compute_metrics"]
+__all__ = ["Actuation", "RunMetrics", "compute_metrics", "metrics_of"]
 
 #: How the run's torques are produced (see the module docstring).
 Actuation = Literal["mono-bi", "passive-spring", "joint"]
@@ -201,4 +201,26 @@ def compute_metrics(
         min_grf_y_N=float(np.min(grf_y)),
         peak_friction_use=peak_use,
         qp_fallbacks=fallbacks,
+    )
+
+
+def metrics_of(trajectory: Any, scenario: Any) -> RunMetrics:
+    """:func:`compute_metrics` of a simulated run in its scenario: the one call compare and batch share.
+
+    The actuation comes from the run itself (``trajectory.meta["actuation"]``,
+    recorded from the controller), the references, limit and weight from the
+    scenario (:class:`afo_opt.problem_file.Scenario`).
+    """
+    params = scenario.leg_params()
+    return compute_metrics(
+        trajectory.columns,
+        speed_ref_mps=scenario.stance.speed_mps,
+        lm_ref_m=params.lm_ref_m,
+        actuation=trajectory.meta.get("actuation", "mono-bi"),
+        torque_limit_Nm=scenario.stance.torque_limit_Nm,
+        success=trajectory.success,
+        status=trajectory.status,
+        message=trajectory.message,
+        counters=trajectory.counters,
+        weight_N=params.total_mass_kg * params.g_mps2,
     )

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from afo_opt.compare import ACTUATION, VARIANTS, compare_scenario
+from afo_opt.compare import VARIANTS, compare_scenario
 from afo_opt.problem_file import parse_problem
 
 
@@ -24,6 +24,15 @@ def comparison():
         }
     )
     return compare_scenario(scenario)
+
+
+# Which actuators do the work in each variant (stated here, checked against what the runs record).
+ACTUATION = {"qp": "mono-bi", "qp-passive": "passive-spring", "pd": "mono-bi", "passive": "passive-spring",
+             "cartesian": "joint"}  # fmt: skip
+
+
+def test_each_run_records_its_actuation(comparison):
+    assert {r.name: r.trajectory.meta["actuation"] for r in comparison.results} == ACTUATION
 
 
 def test_every_variant_ran_in_order(comparison):

@@ -171,37 +171,11 @@ def drop_job(scenario: Any) -> dict[str, Any]:
 # Library jobs: simulate, plan, compare.
 
 
-def _actuation(kind: str) -> str:
-    try:  # the comparison's table, so that batch and compare count work alike
-        from ..compare import ACTUATION
+def _run_metrics(traj: Any, scenario: Any) -> dict[str, Any]:
+    """The run's row: :func:`afo_opt.metrics.metrics_of`, exactly as ``afo-opt compare`` scores it."""
+    from ..metrics import metrics_of
 
-        return ACTUATION[kind]
-    except (ImportError, KeyError):
-        return {"passive": "passive-spring", "qp-passive": "passive-spring", "cartesian": "joint"}.get(kind, "mono-bi")
-
-
-def _run_metrics(traj: Any, scenario: Any, params: Any) -> dict[str, Any]:
-    """Metrics of a trajectory by :func:`afo_opt.metrics.compute_metrics` (the one shared function)."""
-    import inspect
-
-    from ..metrics import compute_metrics
-
-    extra: dict[str, Any] = {}
-    if "weight_N" in inspect.signature(compute_metrics).parameters:
-        extra["weight_N"] = params.total_mass_kg * params.g_mps2  # as compare passes it
-    m = compute_metrics(
-        traj.columns,
-        speed_ref_mps=scenario.stance.speed_mps,
-        lm_ref_m=params.lm_ref_m,
-        actuation=_actuation(scenario.controller.kind),
-        torque_limit_Nm=scenario.stance.torque_limit_Nm,
-        success=traj.success,
-        status=traj.status,
-        message=traj.message,
-        counters=traj.counters,
-        **extra,
-    )
-    row = m.as_row()
+    row = metrics_of(traj, scenario).as_row()
     row["run_status"] = row.pop("status")
     return row
 
@@ -216,7 +190,7 @@ def simulate_job(scenario: Any) -> dict[str, Any]:
     from ..walking import simulate_scenario
 
     traj = simulate_scenario(scenario)
-    return _run_metrics(traj, scenario, scenario.leg_params())
+    return _run_metrics(traj, scenario)
 
 
 @register_job("plan")
