@@ -5,6 +5,10 @@ from __future__ import annotations
 import csv
 import subprocess
 import sys
+from pathlib import Path
+
+from afo_opt.cli.compare import default_scenario
+from afo_opt.problem_file import load_problem
 
 
 def run(*args: str, cwd=None) -> subprocess.CompletedProcess:
@@ -48,3 +52,8 @@ def test_bad_options_are_one_line_and_write_nothing(tmp_path):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and expected in lines[0], (args, r.stderr)
         assert not out.exists()
+
+
+def test_built_in_default_is_the_shipped_problem_file():
+    shipped = load_problem(Path(__file__).resolve().parents[1] / "problems" / "compare.toml")
+    assert default_scenario() == shipped

@@ -10,18 +10,18 @@ import typer
 
 from ._app import EXIT_FAILED, app, check_out_dir, console, fail, load_scenario
 
-DEFAULT_PROBLEM = "compare.toml"
+def default_scenario():
+    """The default comparison: the values of ``problems/compare.toml`` (documented there).
 
-
-def _default_scenario():
-    """The shipped compare scenario (problems/compare.toml), or its built-in copy when not installed beside it."""
+    Built in, so an installed package needs no data file; ``tests/test_cli_compare.py``
+    checks that the two stay equal.
+    """
     from ..problem_file import parse_problem
 
-    return parse_problem(_BUILTIN, "built-in compare scenario")
+    return parse_problem(BUILTIN_SCENARIO, "built-in compare scenario")
 
 
-# The same values as problems/compare.toml (kept here so an installed package needs no data file).
-_BUILTIN = {
+BUILTIN_SCENARIO = {
     "job": "compare",
     "name": "compare-1.0",
     "stance": {"speed_mps": 1.0, "omega_radps": 50.0, "control_rate_Hz": 1000.0, "torque_limit_Nm": 200.0},
@@ -42,7 +42,7 @@ def compare(
     ),
     plan: Optional[Path] = typer.Option(None, "--plan", help="The qp variant tracks this plan (directory or plan.json of `afo-opt plan`)."),
     make_plan: bool = typer.Option(False, "--make-plan", help="Plan the periodic step at --speed first and let qp track it."),
-    problem: Optional[Path] = typer.Option(None, "--problem", "-p", help="Problem file (TOML); default: problems/compare.toml's values."),
+    problem: Optional[Path] = typer.Option(None, "--problem", "-p", help="Problem file (TOML); default: the values of problems/compare.toml."),
     out: Path = typer.Option(Path("out/compare"), "--out", "-o", help="Output directory."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the overlay PNGs."),
 ) -> None:
@@ -73,7 +73,7 @@ def compare(
     if out.exists() and not out.is_dir():
         fail(f"--out: {out} exists and is not a directory")
 
-    scenario = load_scenario(problem) if problem is not None else _default_scenario()
+    scenario = load_scenario(problem) if problem is not None else default_scenario()
     scenario = scenario_with_overrides(
         scenario,
         stance={"speed_mps": speed, "torque_limit_Nm": torque_limit},
