@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -129,74 +129,10 @@ class Comparison:
             },
         )
         if plots:
-            written.update(overlay_plots(self, out_dir))
+            from .plots import compare_overlays
+
+            written.update(compare_overlays(self, out_dir))
         return written
-
-
-def overlay_plots(comparison: Comparison, out_dir: str | Path) -> dict[str, Path]:
-    """Overlays of every variant that ran: ``v_ly``, leg length, torques and the hip path (PNG)."""
-    from .plots import _plt, _save  # the project's Agg backend and atomic PNG writer
-
-    plt = _plt()
-    ran = [r for r in comparison.results if r.trajectory is not None and r.trajectory.n_samples > 1]
-    if not ran:
-        return {}
-    sc = comparison.scenario
-    out_dir = Path(out_dir)
-    title = f"{sc.name}: {sc.walk.steps} steps at {sc.stance.speed_mps:g} m/s"
-    if sc.stance.torque_limit_Nm is not None:
-        title += f", |tau| <= {sc.stance.torque_limit_Nm:g} N m"
-    written: dict[str, Path] = {}
-
-    def label(r: VariantResult) -> str:
-        return r.name if r.success else f"{r.name} ({r.metrics.status})"
-
-    def single(name: str, column: str, ylabel: str, ref: float | None) -> None:
-        fig, ax = plt.subplots(figsize=(8.5, 3.8))
-        for r in ran:
-            c = r.trajectory.columns
-            ax.plot(c["t_s"], c[column], lw=1.2, label=label(r))
-        if ref is not None:
-            ax.axhline(ref, color="k", ls="--", lw=0.9, label="reference")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(ylabel)
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, ncol=3)
-        written[f"compare_{name}.png"] = _save(fig, out_dir / f"compare_{name}.png")
-
-    single("v_ly", "v_ly_mps", "forward hip speed v_ly [m/s]", sc.stance.speed_mps)
-    single("leg_length", "lm_m", "leg length lm [m]", sc.leg_params().lm_ref_m)
-
-    fig, axes = plt.subplots(2, 1, figsize=(8.5, 6.0), sharex=True)
-    for r in ran:
-        c = r.trajectory.columns
-        axes[0].plot(c["t_s"], c["tau1_Nm"], lw=1.0, label=label(r))
-        axes[1].plot(c["t_s"], c["tau12_Nm"], lw=1.0, label=label(r))
-    lim = sc.stance.torque_limit_Nm
-    for ax, name in zip(axes, ("tau1 (monoarticular ankle) [N m]", "tau12 (biarticular) [N m]")):
-        if lim is not None:
-            ax.axhline(lim, color="k", ls=":", lw=0.8)
-            ax.axhline(-lim, color="k", ls=":", lw=0.8)
-        ax.set_ylabel(name)
-        ax.grid(alpha=0.3)
-    axes[0].set_title(title)
-    axes[0].legend(fontsize=8, ncol=3)
-    axes[1].set_xlabel("time [s]")
-    written["compare_torques.png"] = _save(fig, out_dir / "compare_torques.png")
-
-    fig, ax = plt.subplots(figsize=(8.5, 3.2))
-    for r in ran:
-        c = r.trajectory.columns
-        ax.plot(c["hip_x_m"], c["hip_y_m"], lw=1.2, label=label(r))
-    ax.set_xlabel("hip x (world) [m]")
-    ax.set_ylabel("hip y [m]")
-    ax.set_title(f"Hip path: {title}")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncol=3)
-    written["compare_hip_path.png"] = _save(fig, out_dir / "compare_hip_path.png")
-    return written
 
 
 def compare_scenario(
@@ -234,7 +170,6 @@ def compare_scenario(
 
     params = scenario.leg_params()
     model = LegModel.from_params(params)
-    st = scenario.stance
     results = []
     for index, name in enumerate(variants):
         if progress is not None:

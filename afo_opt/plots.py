@@ -23,6 +23,7 @@ __all__ = [
     "paper_stance_figures",
     "paper_walk_figures",
     "standard_plots",
+    "compare_overlays",
 ]
 
 Cols = Mapping[str, np.ndarray]
@@ -249,49 +250,65 @@ def standard_plots(traj: Any, out_dir: str | Path, stem: str, *, l_m: float = 0.
     ]  # fmt: skip
 
 
-#: The configuration of the paper reproduction (see docs/simulation.md for why).
-PAPER_WALK_THETA12_0_RAD = 1.72
-PAPER_WALK_STEP_ANGLE_RAD = 0.8
-PAPER_WALK_FIXED_POINT = "pendulum"
-
-
-def reproduce_paper(out_dir: str | Path, *, steps: int = 10) -> dict[str, Any]:
-    """Simulate the paper's runs, write each as CSV + JSON, and draw Fig 6-11 and 14-17 from those CSVs.
-
-    Runs: the PD stance (``stance_pd``), the passive stance with ``K_fix = 550``
-    and the default ``theta12_0`` (``stance_passive``), and a ``steps``-step walk
-    with the passive element (``walk_passive``: ``K_fix = 550``,
-    ``theta12_0 = PAPER_WALK_THETA12_0_RAD``, nominal step angle
-    ``PAPER_WALK_STEP_ANGLE_RAD``, the free pendulum's fixed point). Returns a
-    JSON-able index: per run its status and files, and the figure paths.
-    """
-    from .problem_file import Scenario
-    from .results import read_csv_columns
-    from .walking import simulate_scenario
-
+def compare_overlays(comparison: Any, out_dir: str | Path) -> dict[str, Path]:
+    """Overlays of every variant that ran: ``v_ly``, leg length, torques and the hip path (PNG)."""
+    plt = _plt()
+    ran = [r for r in comparison.results if r.trajectory is not None and r.trajectory.n_samples > 1]
+    if not ran:
+        return {}
+    sc = comparison.scenario
     out_dir = Path(out_dir)
-    runs = {
-        "stance_pd": (Scenario(), "pd", 1),
-        "stance_passive": (Scenario(), "passive", 1),
-        "walk_passive": (
-            Scenario(
-                controller={"theta12_0_rad": PAPER_WALK_THETA12_0_RAD, "K_fix_Nmprad": 550.0},
-                walk={"step_angle_rad": PAPER_WALK_STEP_ANGLE_RAD, "fixed_point": PAPER_WALK_FIXED_POINT},
-            ),
-            "passive",
-            steps,
-        ),
-    }
-    index: dict[str, Any] = {"runs": {}, "figures": []}
-    cols: dict[str, Cols] = {}
-    l_m = Scenario().leg_params().l_m
-    for name, (scenario, kind, n) in runs.items():
-        traj = simulate_scenario(scenario, kind, n)
-        csv_path, json_path = traj.write(out_dir, name)
-        index["runs"][name] = {"status": traj.status, "success": traj.success, "message": traj.message,
-                               "csv": str(csv_path), "json": str(json_path)}  # fmt: skip
-        cols[name] = read_csv_columns(csv_path)  # the figures are drawn from the CSVs as written
-    figs = paper_stance_figures(cols["stance_pd"], cols["stance_passive"], out_dir, l_m=l_m)
-    figs += paper_walk_figures(cols["walk_passive"], out_dir, l_m=l_m)
-    index["figures"] = [str(p) for p in figs]
-    return index
+    title = f"{sc.name}: {sc.walk.steps} steps at {sc.stance.speed_mps:g} m/s"
+    if sc.stance.torque_limit_Nm is not None:
+        title += f", |tau| <= {sc.stance.torque_limit_Nm:g} N m"
+    written: dict[str, Path] = {}
+
+    def label(r: Any) -> str:
+        return r.name if r.success else f"{r.name} ({r.metrics.status})"
+
+    def single(name: str, column: str, ylabel: str, ref: float | None) -> None:
+        fig, ax = plt.subplots(figsize=(8.5, 3.8))
+        for r in ran:
+            c = r.trajectory.columns
+            ax.plot(c["t_s"], c[column], lw=1.2, label=label(r))
+        if ref is not None:
+            ax.axhline(ref, color="k", ls="--", lw=0.9, label="reference")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, ncol=3)
+        written[f"compare_{name}.png"] = _save(fig, out_dir / f"compare_{name}.png")
+
+    single("v_ly", "v_ly_mps", "forward hip speed v_ly [m/s]", sc.stance.speed_mps)
+    single("leg_length", "lm_m", "leg length lm [m]", sc.leg_params().lm_ref_m)
+
+    fig, axes = plt.subplots(2, 1, figsize=(8.5, 6.0), sharex=True)
+    for r in ran:
+        c = r.trajectory.columns
+        axes[0].plot(c["t_s"], c["tau1_Nm"], lw=1.0, label=label(r))
+        axes[1].plot(c["t_s"], c["tau12_Nm"], lw=1.0, label=label(r))
+    lim = sc.stance.torque_limit_Nm
+    for ax, name in zip(axes, ("tau1 (monoarticular ankle) [N m]", "tau12 (biarticular) [N m]")):
+        if lim is not None:
+            ax.axhline(lim, color="k", ls=":", lw=0.8)
+            ax.axhline(-lim, color="k", ls=":", lw=0.8)
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(title)
+    axes[0].legend(fontsize=8, ncol=3)
+    axes[1].set_xlabel("time [s]")
+    written["compare_torques.png"] = _save(fig, out_dir / "compare_torques.png")
+
+    fig, ax = plt.subplots(figsize=(8.5, 3.2))
+    for r in ran:
+        c = r.trajectory.columns
+        ax.plot(c["hip_x_m"], c["hip_y_m"], lw=1.2, label=label(r))
+    ax.set_xlabel("hip x (world) [m]")
+    ax.set_ylabel("hip y [m]")
+    ax.set_title(f"Hip path: {title}")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=3)
+    written["compare_hip_path.png"] = _save(fig, out_dir / "compare_hip_path.png")
+    return written

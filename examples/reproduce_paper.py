@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from afo_opt.plots import reproduce_paper
+from afo_opt.reproduce import reproduce_paper
 
 
 def main() -> None:

@@ -19,7 +19,6 @@ once (``2 * workers`` locally), so a killed run loses at most those.
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait

@@ -18,7 +18,7 @@ def reproduce(
     if steps < 2:
         fail(f"--steps: a walk needs at least 2 steps, got {steps}")
     check_out_dir(out)
-    from ..plots import reproduce_paper
+    from ..reproduce import reproduce_paper
     from ..results import write_json_atomic
 
     index = reproduce_paper(out, steps=steps)
