@@ -186,6 +186,16 @@ def _pend_dict(s: PendulumState) -> dict[str, float]:
     return {"r_m": s.r_m, "phi1_rad": s.phi1_rad, "dr_mps": s.dr_mps, "dphi1_radps": s.dphi1_radps}
 
 
+def _stats_delta(after: dict[str, Any], before: dict[str, Any]) -> dict[str, Any]:
+    """Counter differences; non-additive entries (means, maxima) are kept as read at the end."""
+    out = {}
+    for key, value in after.items():
+        b = before.get(key)
+        additive = not any(word in key for word in ("mean", "max", "min"))
+        out[key] = value - b if additive and isinstance(value, (int, float)) and isinstance(b, (int, float)) else value
+    return out
+
+
 def simulate_walk(
     model: LegModel,
     controller: Controller,
@@ -233,6 +243,7 @@ def simulate_walk(
     t0 = 0.0
     status, message = "completed", f"walked {n_steps} steps"
     for k in range(n_steps):
+        stats_before = _stats(controller)
         hip_x0 = foot_x + lc.hip_position_world_m(q[0], q[1], l)[0]
         try:
             run = integrate_stance(
@@ -254,7 +265,8 @@ def simulate_walk(
         rec: dict[str, Any] = {
             "step": k, "t_start_s": t0, "t_end_s": t_end, "duration_s": dur, "status": run.status,
             "foot_x_m": foot_x, "mean_speed_mps": (hip_x1 - hip_x0) / dur if dur > 0 else math.nan,
-            "controller_stats": _stats(controller),
+            # This stance's share of the controller's lifetime counters.
+            "controller_stats": _stats_delta(_stats(controller), stats_before),
         }  # fmt: skip
         records.append(rec)
         if progress is not None:
@@ -287,10 +299,9 @@ def simulate_walk(
     stats = _stats(controller)
     counters = {
         "ticks": sum(r.ticks for r in runs), "saturations": sum(r.saturations for r in runs),
-        "rhs_evaluations": sum(r.rhs_evaluations for r in runs), "leg_changes": max(0, len(runs) - 1), **stats,
+        "rhs_evaluations": sum(r.rhs_evaluations for r in runs),
+        "leg_changes": sum(1 for r in records if "pendulum_start_next" in r), **stats,
     }  # fmt: skip
-    if status != "completed" or len(runs) < n_steps:
-        counters["leg_changes"] = sum(1 for r in records if "pendulum_start_next" in r)
     meta = {
         "kind": "walk", "controller": getattr(controller, "name", type(controller).__name__),
         "actuation": controller_actuation(controller),

@@ -29,10 +29,15 @@ def test_simulate_pd_stance_writes_csv_json_and_plots(tmp_path):
 
 
 def test_simulate_walk_with_options(tmp_path):
+    # The passive walk's foot placement of the paper reproduction (docs/simulation.md).
+    problem = tmp_path / "walk.toml"
+    problem.write_text('[walk]\nfixed_point = "pendulum"\nstep_angle_rad = 0.8\n')
     r = _run("simulate", "-c", "passive", "--steps", "3", "--kfix", "550", "--theta12-0", "1.72", "--omega", "50",
-             "--control-rate", "500", "--torque-limit", "400", "--out", str(tmp_path), "--no-plots", cwd=tmp_path)  # fmt: skip
+             "--control-rate", "500", "--torque-limit", "400", "--problem", str(problem), "--out", str(tmp_path),
+             "--no-plots", cwd=tmp_path)  # fmt: skip
     summary = json.loads((tmp_path / "trajectory.json").read_text())
-    assert r.returncode == (0 if summary["success"] else 1)
+    assert r.returncode == 0 and summary["success"], r.stderr
+    assert summary["n_steps"] == 3 and summary["counters"]["leg_changes"] == 2
     assert summary["meta"]["control_rate_Hz"] == 500.0 and summary["meta"]["torque_limit_Nm"] == 400.0
     cols = read_csv_columns(tmp_path / "trajectory.csv")
     assert np.max(np.abs(cols["tau1_Nm"])) <= 400.0

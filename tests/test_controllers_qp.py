@@ -481,7 +481,7 @@ def test_simulated_stance_with_limits_respects_them(kind):
         assert np.max(np.abs(c["tau12_Nm"])) <= 250.0 * (1 + 1e-9)
         assert tr.counters["qp_fallbacks"] == 0
     else:  # the spring is passive: tau12 = K_fix (theta12_0 - theta12) exactly, unclipped
-        np.testing.assert_allclose(c["tau12_Nm"][:-1], 550.0 * (1.7 - c["theta12_rad"][:-1]), atol=1e-6)  # last: event row
+        np.testing.assert_allclose(c["tau12_Nm"], 550.0 * (1.7 - c["theta12_rad"]), rtol=0, atol=1e-9)
     assert tr.counters["qp_saturations"] > 0  # the standing start saturates
     ok = c["grf_y_N"] >= -1e-6  # unilateral and friction cone (mu = 1), except on counted fallback ticks
     fric = np.abs(c["grf_x_N"]) <= c["grf_y_N"] * (1 + 1e-7) + 1e-6

@@ -306,7 +306,6 @@ class _OSQPInPlace:
         self._clip_bounds()
         self.solver = osqp.OSQP()
         self.solver.setup(qp.P_csc(), qp.qv.copy(), qp.A_csc(), self._l.copy(), self._u.copy(), **OSQP_SETTINGS)
-        self.rho0 = OSQP_SETTINGS.get("rho", 0.1)
         self.SOLVED = osqp.SolverStatus.OSQP_SOLVED
         raw = getattr(self.solver, "_solver", None)
         needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
