@@ -1,6 +1,6 @@
 """Planning benchmark: stance-1.0, the 1.0 m/s periodic step and the spring co-design.
 
-Prints medians (after a warm-up) side by side with the same stance-1.0 problem
+Prints medians (after a warm-up; stance-1.0 variants in interleaved rounds) side by side with the same stance-1.0 problem
 written in rockit (``rockit-meco``, a peer users would pick: its direct
 collocation, and its multiple shooting, both on IPOPT), and the whole-process
 time of ``afo-opt plan --speed 1.0``. Each solve starts from the same kinematic
@@ -14,7 +14,7 @@ Usage::
 reports); ``call`` is the whole library call from a warm cache (guess, solve,
 packaging of the Plan). Code generation (CasADi C + gcc) was measured apart
 (docs/planning.md): compiling the 9 MB of C of the periodic step takes ~90 s
-with gcc -O1/-O2 for a ~20 % faster solve, so it is not used.
+with gcc -O1/-O2; codegen is opt-in (`--codegen`), compiled once and cached on disk.
 """
 
 from __future__ import annotations
@@ -60,7 +60,8 @@ def time_ours(fn, repeat):
     return plan, solve, call
 
 
-def rockit_stance(method: str, repeat: int):
+def rockit_stance(method: str):
+    """stance-1.0 in rockit; returns (build_s, solve) with ``solve() -> (objective, iterations)``."""
     import casadi as ca
     from rockit import DirectCollocation, MultipleShooting, Ocp
 
@@ -84,26 +85,24 @@ def rockit_stance(method: str, repeat: int):
         ocp.method(DirectCollocation(N=N, degree=3, scheme="radau"))
     else:
         ocp.method(MultipleShooting(N=N, M=1, intg="rk"))
-    # The same kinematic guess as ours, on rockit's control grid.
+    # The same kinematic guess as ours. (rockit 0.6.7's DirectCollocation fails on numeric initial
+    # matrices, NameError 'kron', so it goes in as expressions of ocp.t: exact for q and v, a
+    # degree-8 fit of the torques.)
     lm = 2 * 0.4 * math.cos(0.2)
     g = kinematic_guess(leg, T, start.alpha_rad, end.alpha_rad, lm, lm)
-    # (rockit 0.6.7's DirectCollocation fails on numeric initial matrices, NameError 'kron', so the
-    # guess goes in as expressions of ocp.t: exact for q and v, a degree-8 fit of the torques.)
     xk, uk = g.at(g.t_s)
     ocp.set_initial(q, ca.vertcat(*[float(xk[0, i]) + float((xk[-1, i] - xk[0, i]) / T) * ocp.t for i in range(2)]))
     ocp.set_initial(v, ca.DM(xk[0, 2:]))
     fits = [np.polyfit(g.t_s, uk[:, i], 8) for i in range(2)]
     ocp.set_initial(tau, ca.vertcat(*[sum(float(c) * ocp.t ** (8 - j) for j, c in enumerate(f)) for f in fits]))
-    sol = ocp.solve()
-    build_first = time.perf_counter() - t0
-    walls, internal = [], []
-    for _ in range(repeat):
-        t = time.perf_counter()
+    ocp.solve()
+    build = time.perf_counter() - t0
+
+    def solve():
         sol = ocp.solve()
-        walls.append(time.perf_counter() - t)
-        internal.append(sol.stats.get("t_wall_total", sol.stats.get("t_wall_solver", walls[-1])))
-    J = float(sol.sol.sol.value(sol.sol.opti_wrapper.f))
-    return {"J": J, "iters": sol.stats["iter_count"], "solve": internal, "call": walls, "build": build_first}
+        return float(sol.sol.sol.value(sol.sol.opti_wrapper.f)), int(sol.stats["iter_count"])
+
+    return build, solve
 
 
 def whole_process(repeat: int):
@@ -131,23 +130,38 @@ def main() -> None:
     def row(name, J, iters, solve, call, build=None):
         rows.append((name, J, iters, med(solve) * 1e3, p99(solve) * 1e3, med(call) * 1e3, None if build is None else build * 1e3))
 
+    # stance-1.0: every variant built first, then solved in interleaved rounds, so that the load of
+    # this shared machine affects all of them alike (the ratios are the robust numbers).
+    variants: dict[str, tuple[float, object]] = {}
     for solver in ("fatrop", "ipopt"):
         for tr in ("hermite-simpson", "trapezoidal"):
-            t = time.perf_counter()
-            plan_from_scenario(sc, solver=solver, transcription=tr)
-            build = time.perf_counter() - t
-            p, s, c = time_ours(lambda: plan_from_scenario(sc, solver=solver, transcription=tr), rep)
-            row(f"stance-1.0 afo-opt {tr} {solver}", p.objective, p.iterations, s, c, build)
-    for solver in ("fatrop", "ipopt"):
-        # Code generation: JIT-compiled once (timed here when not yet cached), then loaded from disk.
-        t = time.perf_counter()
-        plan_from_scenario(sc, solver=solver, codegen=True)
-        first = time.perf_counter() - t
-        p, s, c = time_ours(lambda: plan_from_scenario(sc, solver=solver, codegen=True), rep)
-        row(f"stance-1.0 afo-opt hermite-simpson {solver} codegen", p.objective, p.iterations, s, c, first)
+            for cg in (False, True) if tr == "hermite-simpson" else (False,):
+                kw = dict(solver=solver, transcription=tr, codegen=cg)
+                t = time.perf_counter()
+                plan_from_scenario(sc, **kw)  # codegen: compiles once (minutes), then the disk cache
+                name = f"stance-1.0 afo-opt {tr} {solver}" + (" codegen" if cg else "")
+                variants[name] = (time.perf_counter() - t, lambda kw=kw: plan_from_scenario(sc, **kw))
     for method in ("collocation",) + (() if args.quick else ("shooting",)):
-        r = rockit_stance(method, rep)
-        row(f"stance-1.0 rockit {'DirectCollocation radau3' if method == 'collocation' else 'MultipleShooting rk4'} ipopt", r["J"], r["iters"], r["solve"], r["call"], r["build"])
+        build, solve = rockit_stance(method)
+        label = "DirectCollocation radau3" if method == "collocation" else "MultipleShooting rk4"
+        variants[f"stance-1.0 rockit {label} ipopt"] = (build, solve)
+    times = {k: ([], []) for k in variants}
+    last = {}
+    for _ in range(rep):
+        for name, (_, fn) in variants.items():
+            t = time.perf_counter()
+            r = fn()
+            wall = time.perf_counter() - t
+            if isinstance(r, tuple):  # rockit: its solve() is the solver call
+                times[name][0].append(wall)
+                last[name] = r
+            else:
+                times[name][0].append(r.solve_time_s)
+                last[name] = (r.objective, r.iterations)
+            times[name][1].append(wall)
+    for name, (build, _) in variants.items():
+        J, it = last[name]
+        row(name, J, it, times[name][0], times[name][1], build)
     for solver in ("ipopt", "fatrop"):
         o = PlanOptions(solver=solver)
         p, s, c = time_ours(lambda: plan_periodic_step(speed_mps=1.0, options=o), rep)
