@@ -166,7 +166,8 @@ class StanceSection(_Section):
     max_duration_s: float = Field(3.0, gt=0.0)
     # Simulator (afo_opt.simulate): RK4 steps per control period, kick-out leg angle
     # (None = pi - alpha0, the mirror of touch-down), failure floor and collapse length.
-    substeps: int = Field(2, ge=1, le=1000)  # RK4 steps per control period (afo_opt.simulate)
+    # RK4 steps per control period; default: steps of at most 1 ms (afo_opt.simulate.MAX_STEP_S).
+    substeps: int | None = Field(None, ge=1, le=1000)
     kick_out_alpha_rad: float | None = None
     floor_m: float = 0.0
     min_leg_length_m: float | None = Field(None, gt=0.0)

@@ -62,6 +62,7 @@ from .results import TIME_SERIES_COLUMNS, time_series_columns, write_csv_atomic,
 
 __all__ = [
     "DEFAULT_SUBSTEPS",
+    "MAX_STEP_S",
     "EVENT_TOL_S",
     "KNEE_MARGIN_RAD",
     "STATUSES",
@@ -71,12 +72,26 @@ __all__ = [
     "simulate_stance",
     "build_trajectory",
     "rk4_step",
+    "substeps_for",
 ]
 
-#: RK4 steps per control period. Inside a period the torque is held, so the
-#: integrator only resolves the open-loop leg (rates of a few rad/s) and the
-#: spring: 2 steps of 0.5 ms at 1 kHz agree with 8 to about 1e-9 (tests/test_simulate.py).
-DEFAULT_SUBSTEPS = 2
+#: Longest RK4 step when ``substeps`` is not given, in seconds. Inside a control
+#: period the torque is held, so the integrator only resolves the open-loop leg
+#: (rates of a few rad/s) and the spring (about 8 rad/s): 1 ms steps agree with
+#: 0.5 ms steps to about 1e-9 (tests/test_simulate.py) and with 0.125 ms ones to 1e-8.
+MAX_STEP_S = 1e-3
+
+#: Default ``substeps``: the fewest RK4 steps of at most :data:`MAX_STEP_S` per control period.
+DEFAULT_SUBSTEPS = None
+
+
+def substeps_for(control_rate_Hz: float, substeps: int | None = None) -> int:
+    """RK4 steps per control period: ``substeps`` if given, else enough for steps of at most ``MAX_STEP_S``."""
+    if substeps is not None:
+        if int(substeps) < 1:
+            raise ValueError(f"substeps: must be >= 1, got {substeps!r}")
+        return int(substeps)
+    return max(1, math.ceil(1.0 / (control_rate_Hz * MAX_STEP_S) - 1e-9))
 
 #: Bisection tolerance of event times, in seconds.
 EVENT_TOL_S = 1e-9
@@ -278,7 +293,7 @@ def integrate_stance(
     *,
     alpha_end_rad: float | None = None,
     control_rate_Hz: float = 1000.0,
-    substeps: int = DEFAULT_SUBSTEPS,
+    substeps: int | None = DEFAULT_SUBSTEPS,
     max_duration_s: float = 3.0,
     torque_limit_Nm: float | None = None,
     floor_m: float = 0.0,
@@ -293,8 +308,7 @@ def integrate_stance(
     """
     if not (math.isfinite(control_rate_Hz) and control_rate_Hz > 0):
         raise ValueError(f"control_rate_Hz: must be positive, got {control_rate_Hz!r}")
-    if int(substeps) < 1:
-        raise ValueError(f"substeps: must be >= 1, got {substeps!r}")
+    substeps = substeps_for(control_rate_Hz, substeps)
     if not (math.isfinite(max_duration_s) and max_duration_s > 0):
         raise ValueError(f"max_duration_s: must be positive, got {max_duration_s!r}")
     if torque_limit_Nm is not None and not torque_limit_Nm > 0:
@@ -503,7 +517,7 @@ def simulate_stance(
     reference: Reference | None = None,
     alpha_end_rad: float | None = None,
     control_rate_Hz: float = 1000.0,
-    substeps: int = DEFAULT_SUBSTEPS,
+    substeps: int | None = DEFAULT_SUBSTEPS,
     max_duration_s: float = 3.0,
     torque_limit_Nm: float | None = None,
     floor_m: float = 0.0,
@@ -521,7 +535,7 @@ def simulate_stance(
             ``lm_ref_m``, ``v_lx_ref_mps``, ``v_ly_ref_mps`` columns.
         alpha_end_rad: Kick-out leg angle; default ``pi - alpha0`` (mirror of touch-down).
         control_rate_Hz: Controller sampling rate (zero-order hold), Hz.
-        substeps: RK4 steps per control period.
+        substeps: RK4 steps per control period (None: steps of at most ``MAX_STEP_S``).
         max_duration_s: Give up (status ``max_duration``) after this long, s.
         torque_limit_Nm: Per-actuator limit ``|tau| <= limit`` applied by the
             simulator, by the controller's actuation (module docstring).
@@ -553,7 +567,8 @@ def simulate_stance(
     meta = {
         "kind": "stance", "controller": getattr(controller, "name", type(controller).__name__),
         "actuation": controller_actuation(controller),
-        "control_rate_Hz": control_rate_Hz, "substeps": substeps, "torque_limit_Nm": torque_limit_Nm,
+        "control_rate_Hz": control_rate_Hz, "substeps": substeps_for(control_rate_Hz, substeps),
+        "torque_limit_Nm": torque_limit_Nm,
         "max_duration_s": max_duration_s, "floor_m": floor_m,
         "q0": np.asarray(q0, float).tolist(), "v0": np.asarray(v0, float).tolist(),
     }  # fmt: skip

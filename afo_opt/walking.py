@@ -49,7 +49,7 @@ from .controllers.base import Controller, Reference, controller_actuation
 from .gains import StepGains, step_gains_from_poles
 from .leg_coords import SingularPostureError
 from .model import LegModel
-from .simulate import DEFAULT_SUBSTEPS, StanceRun, Trajectory, _stats, build_trajectory, integrate_stance
+from .simulate import DEFAULT_SUBSTEPS, StanceRun, Trajectory, _stats, build_trajectory, integrate_stance, substeps_for
 from .step_to_step import (
     PendulumState,
     fixed_point,
@@ -96,7 +96,7 @@ class WalkOptions:
     fixed_point: str = "stance"
     step_angle_rad: float | None = None
     control_rate_Hz: float = 1000.0
-    substeps: int = DEFAULT_SUBSTEPS
+    substeps: int | None = DEFAULT_SUBSTEPS
     torque_limit_Nm: float | None = None
     floor_m: float = 0.0
     min_leg_length_m: float | None = None
@@ -306,7 +306,7 @@ def simulate_walk(
         "kind": "walk", "controller": getattr(controller, "name", type(controller).__name__),
         "actuation": controller_actuation(controller),
         "steps_requested": n_steps, "speed_mps": options.speed_mps, "control_rate_Hz": options.control_rate_Hz,
-        "substeps": options.substeps, "torque_limit_Nm": options.torque_limit_Nm, "fixed_point": options.fixed_point,
+        "substeps": substeps_for(options.control_rate_Hz, options.substeps), "torque_limit_Nm": options.torque_limit_Nm, "fixed_point": options.fixed_point,
         "step_plan": plan.as_dict(),
     }  # fmt: skip
     return build_trajectory(

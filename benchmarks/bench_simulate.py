@@ -1,8 +1,9 @@
 """Simulator speed: real-time factor (simulated s per wall s) of the paper's PD stance and a 10-step walk.
 
 Median (and p99 where there are enough repeats) over several runs, side by side
-with the alternatives in the same run: 4 vs 8 RK4 substeps per 1 ms control
-period, and the passive-spring controller (continuous spring inside RK4).
+with the alternatives in the same run: the default integration (one 1 ms RK4
+step per 1 ms control period) against 2 and 4 substeps, the passive-spring
+controller (continuous spring inside RK4) and the QP controller.
 Run: python benchmarks/bench_simulate.py [--repeats N]
 """
 
@@ -17,6 +18,7 @@ import numpy as np
 from afo_opt.controllers.base import ConstantSpeedReference
 from afo_opt.controllers.passive import PassiveSpringController
 from afo_opt.controllers.pd import LegPDController
+from afo_opt.controllers.qp import QPController
 from afo_opt.model import LegModel
 from afo_opt.simulate import simulate_stance
 from afo_opt.walking import WalkOptions, simulate_walk
@@ -42,10 +44,12 @@ def main() -> None:
     args = ap.parse_args()
     m = LegModel.from_params()
     cases = {
-        "pd stance, 4 substeps": lambda: simulate_stance(m, LegPDController(m, REF), [1.8, 0.4], [0, 0]),
-        "pd stance, 8 substeps": lambda: simulate_stance(m, LegPDController(m, REF), [1.8, 0.4], [0, 0], substeps=8),
-        "passive stance, 4 substeps": lambda: simulate_stance(m, PassiveSpringController(m, REF), [1.8, 0.4], [0, 0]),
-        "pd walk 10 steps, 4 substeps": lambda: simulate_walk(m, LegPDController(m, REF), WalkOptions(steps=10)),
+        "pd stance, default (1 ms)": lambda: simulate_stance(m, LegPDController(m, REF), [1.8, 0.4], [0, 0]),
+        "pd stance, 2 substeps": lambda: simulate_stance(m, LegPDController(m, REF), [1.8, 0.4], [0, 0], substeps=2),
+        "pd stance, 4 substeps": lambda: simulate_stance(m, LegPDController(m, REF), [1.8, 0.4], [0, 0], substeps=4),
+        "passive stance, default": lambda: simulate_stance(m, PassiveSpringController(m, REF), [1.8, 0.4], [0, 0]),
+        "pd walk 10 steps, default": lambda: simulate_walk(m, LegPDController(m, REF), WalkOptions(steps=10)),
+        "qp walk 10 steps, default": lambda: simulate_walk(m, QPController(m, REF), WalkOptions(steps=10)),
     }
     print(f"{'case':>30} {'sim s':>7} {'median wall s':>13} {'p99 wall s':>10} {'real-time x':>11} {'vs first':>8}")
     base = None

@@ -12,7 +12,7 @@ import pytest
 from afo_opt.controllers.base import Command, ConstantSpeedReference
 from afo_opt.controllers.pd import LegPDController
 from afo_opt.results import TIME_SERIES_COLUMNS, read_csv_columns
-from afo_opt.simulate import DEFAULT_SUBSTEPS, rk4_step, simulate_stance
+from afo_opt.simulate import rk4_step, simulate_stance, substeps_for
 
 REF = ConstantSpeedReference(lm_ref_m=0.78, v_ly_ref_mps=1.0)
 
@@ -59,10 +59,9 @@ def test_paper_pd_stance_acceptance(paper_run):
 
 
 def test_halving_the_integration_step_changes_nothing_visible(paper_model, paper_run):
-    assert paper_run.meta["substeps"] == DEFAULT_SUBSTEPS
+    assert paper_run.meta["substeps"] == 1  # 1 kHz: one RK4 step of MAX_STEP_S = 1 ms per period
     fine = simulate_stance(
-        paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], reference=REF,
-        substeps=2 * DEFAULT_SUBSTEPS,
+        paper_model, LegPDController(paper_model, REF), [1.8, 0.4], [0.0, 0.0], reference=REF, substeps=2
     )
     a, b = paper_run.columns, fine.columns
     assert fine.status == "kicked_out" and len(a["t_s"]) == len(b["t_s"])
@@ -70,6 +69,13 @@ def test_halving_the_integration_step_changes_nothing_visible(paper_model, paper
     for k in ("theta1_rad", "theta2_rad", "dtheta1_radps", "dtheta12_radps"):
         assert np.max(np.abs(a[k] - b[k])) < 1e-8
     assert np.max(np.abs(a["tau1_Nm"] - b["tau1_Nm"])) < 1e-4
+
+
+def test_default_substeps_keep_steps_at_most_1_ms():
+    assert [substeps_for(rate) for rate in (1000.0, 500.0, 250.0, 2000.0, 333.0)] == [1, 2, 4, 1, 4]
+    assert substeps_for(1000.0, 3) == 3
+    with pytest.raises(ValueError, match="substeps"):
+        substeps_for(1000.0, 0)
 
 
 def test_rk4_step_matches_an_adaptive_integrator(paper_model):
