@@ -401,8 +401,8 @@ def integrate_stance(
             if crossed:
                 best = None
                 for name in crossed:
-                    hs, xs = _locate(model, x, tau_active, h, name, l, alpha_end, lm_min, floor_m, passive)
-                    run.rhs_evaluations += 4 * 60
+                    hs, xs, n_rk4 = _locate(model, x, x_new, tau_active, h, name, l, alpha_end, lm_min, floor_m, passive)
+                    run.rhs_evaluations += 4 * n_rk4
                     if best is None or hs < best[0]:
                         best = (hs, xs, name)
                 hs, xs, name = best
@@ -441,22 +441,27 @@ def _is_number(x: Any) -> bool:
 
 
 def _locate(
-    model: LegModel, x: np.ndarray, tau: np.ndarray, h: float, name: str, l: float, alpha_end: float, lm_min: float,
-    floor_m: float, passive: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
-) -> tuple[float, np.ndarray]:
-    """Bisect the substep length at which event ``name`` first reaches zero (same RK4, same torque)."""
+    model: LegModel, x: np.ndarray, x_end: np.ndarray, tau: np.ndarray, h: float, name: str, l: float,
+    alpha_end: float, lm_min: float, floor_m: float,
+    passive: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+) -> tuple[float, np.ndarray, int]:
+    """Bisect the substep length at which event ``name`` first reaches zero (same RK4, same torque).
+
+    ``x_end`` is the full substep's end state (already past the event). Returns the
+    located length, the state there and the number of RK4 steps taken.
+    """
     lo, hi = 0.0, h
-    x_hi = rk4_step(model, x, tau, h, passive)
-    for _ in range(60):
-        if hi - lo <= EVENT_TOL_S:
-            break
+    x_hi = x_end
+    n = 0
+    while hi - lo > EVENT_TOL_S and n < 60:
+        n += 1
         mid = 0.5 * (lo + hi)
         xm = rk4_step(model, x, tau, mid, passive)
         if _event_values(xm, l, alpha_end, lm_min, floor_m)[name] <= 0.0:
             hi, x_hi = mid, xm
         else:
             lo = mid
-    return hi, x_hi
+    return hi, x_hi, n
 
 
 def build_trajectory(
