@@ -159,6 +159,16 @@ def main() -> None:
                 times[name][0].append(r.solve_time_s)
                 last[name] = (r.objective, r.iterations)
             times[name][1].append(wall)
+    # Then each variant in its own block of consecutive solves (warm caches, as in a batch of cases).
+    block = {}
+    for name, (_, fn) in variants.items():
+        fn()
+        ts = []
+        for _ in range(rep):
+            t = time.perf_counter()
+            r = fn()
+            ts.append(time.perf_counter() - t if isinstance(r, tuple) else r.solve_time_s)
+        block[name] = med(ts) * 1e3
     for name, (build, _) in variants.items():
         J, it = last[name]
         row(name, J, it, times[name][0], times[name][1], build)
@@ -179,10 +189,14 @@ def main() -> None:
     ours = by["stance-1.0 afo-opt hermite-simpson fatrop"]
     ours_ip = by["stance-1.0 afo-opt hermite-simpson ipopt"]
     rk = by["stance-1.0 rockit DirectCollocation radau3 ipopt"]
-    print(f"\nstance-1.0 speed-up vs rockit DirectCollocation (solver time): fatrop HS {rk[3] / ours[3]:.1f}x, "
+    print(f"\ninterleaved rounds (caches cold for every solve): stance-1.0 speed-up vs rockit DirectCollocation (solver time): fatrop HS {rk[3] / ours[3]:.1f}x, "
           f"IPOPT HS {rk[3] / ours_ip[3]:.1f}x; (whole call): fatrop HS {rk[5] / ours[5]:.1f}x, IPOPT HS {rk[5] / ours_ip[5]:.1f}x")  # fmt: skip
     print(f"stance-1.0 speed-up vs rockit DirectCollocation, fatrop HS codegen: solver {rk[3] / ours_cg[3]:.1f}x, whole call {rk[5] / ours_cg[5]:.1f}x"
           f" (build column of codegen rows = first call, including compilation unless already cached)")
+    print("\nstance-1.0 solver time in consecutive blocks (warm caches) [ms], and speed-up vs rockit DirectCollocation:")
+    rkb = block["stance-1.0 rockit DirectCollocation radau3 ipopt"]
+    for name, t in block.items():
+        print(f"  {name:60s} {t:8.2f}  {rkb / t:5.1f}x")
     wp = whole_process(2 if args.quick else 5)
     print(f"whole process `afo-opt plan --speed 1.0` (import, build, solve, CSV/JSON/PNG): median {med(wp):.2f} s over {len(wp)}")
 
