@@ -23,3 +23,16 @@ def test_codegen_matches_and_is_cached(tmp_path, monkeypatch):
         assert p.success
         assert p.objective == pytest.approx(ref.objective, rel=1e-10)
     assert list((tmp_path / "cache").glob("plan-ipopt-*.casadi")) == files
+
+
+def test_codegen_leaves_the_working_directory_clean(tmp_path, monkeypatch):
+    monkeypatch.setenv("AFO_OPT_CACHE", str(tmp_path / "cache"))
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    opts = PlanOptions(intervals=2, transcription="trapezoidal", friction_mu=None, unilateral=False,
+                       leg_length_bounds_m=None, hip_min_y_m=None, codegen=True, w12=2.0)  # fmt: skip
+    assert plan_stance(options=opts).success
+    clear_cache()
+    assert plan_stance(options=opts).success
+    assert list(work.iterdir()) == []

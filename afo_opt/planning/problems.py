@@ -191,6 +191,23 @@ def _source_hash() -> str:
     return h.hexdigest()
 
 
+def _sweep_scratch(directory: Path, age_s: float = 600.0) -> None:
+    """Remove the JIT's scratch files (sources, extracted libraries) left by earlier processes.
+
+    Loading a serialised solver extracts its library to a temporary file that CasADi does not
+    remove at exit; once loaded, a library may be unlinked safely (the mapping stays), so files
+    older than ``age_s`` are stale.
+    """
+    now = time.time()
+    for pattern in ("tmp_casadi_compiler_shell*", "jit_*.c"):
+        for f in directory.glob(pattern):
+            try:
+                if now - f.stat().st_mtime > age_s:
+                    f.unlink()
+            except OSError:
+                pass
+
+
 def _make_solver(name: str, nlp: dict, sopts: dict, opts: "PlanOptions", key: tuple) -> ca.Function:
     """``nlpsol``; with ``opts.codegen`` JIT-compiled once and then loaded from the disk cache."""
     if not opts.codegen:
@@ -199,14 +216,25 @@ def _make_solver(name: str, nlp: dict, sopts: dict, opts: "PlanOptions", key: tu
     where = f"{platform.machine()}-{platform.node()}-{JIT_FLAGS}"
     digest = hashlib.sha256((_source_hash() + where + repr(key) + repr(sorted(sopts.items()))).encode()).hexdigest()[:24]
     path = cache_dir() / f"plan-{name}-{digest}.casadi"
+    _sweep_scratch(path.parent)
     if path.is_file():
         try:
             return ca.Function.load(str(path))
         except Exception:  # a damaged cache entry is rebuilt, never trusted
             pass
-    jit = {"jit": True, "compiler": "shell", "jit_options": {"flags": JIT_FLAGS, "verbose": False}, "jit_serialize": "embed"}
-    solver = ca.nlpsol("plan", name, nlp, {**sopts, **jit})
     path.parent.mkdir(parents=True, exist_ok=True)
+    # Temporary sources and libraries go to the cache directory, never to the user's working directory.
+    jit_opts = {"flags": JIT_FLAGS, "verbose": False, "directory": str(path.parent) + os.sep}
+    jit_name = f"jit_{digest}"
+    jit = {"jit": True, "compiler": "shell", "jit_options": jit_opts, "jit_serialize": "embed", "jit_name": jit_name}
+    # CasADi also writes the generated source to the working directory: build from the cache directory
+    # (process-wide, but only for the one-off compilation).
+    cwd = os.getcwd()
+    try:
+        os.chdir(path.parent)
+        solver = ca.nlpsol("plan", name, nlp, {**sopts, **jit})
+    finally:
+        os.chdir(cwd)
     tmp = path.with_suffix(f".{os.getpid()}.tmp")
     solver.save(str(tmp))
     os.replace(tmp, path)
