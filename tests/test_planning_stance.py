@@ -167,3 +167,14 @@ def test_work_and_rate_terms_trade_effort_as_weighted():
     assert rate.objective_terms["torque_rate"] / 1e-3 < plan_stance(options=PlanOptions(intervals=20, w_rate=1e-9)).objective_terms["torque_rate"] / 1e-9
     for p in (work, rate):
         assert p.metrics["int_tau1_sq_N2m2s"] + p.metrics["int_tau12_sq_N2m2s"] >= ref.objective * (1 - 1e-9)
+
+
+def test_changing_a_weight_reuses_the_built_problem():
+    """Weights are NLP parameters: a new weight solves the cached problem (no rebuild, no recompile)."""
+    first = plan_stance(options=PlanOptions(intervals=12, w1=1.0))
+    again = plan_stance(options=PlanOptions(intervals=12, w1=3.0))
+    assert first.success and again.success
+    assert again.build_time_s == 0.0  # served from the cache
+    # ... and the weight really acts: tau1 is charged 3x, so the optimum moves effort to tau12.
+    assert again.metrics["int_tau1_sq_N2m2s"] < first.metrics["int_tau1_sq_N2m2s"]
+    assert again.objective_terms["effort_tau1"] == pytest.approx(3.0 * again.metrics["int_tau1_sq_N2m2s"])

@@ -36,6 +36,7 @@ import hashlib
 import math
 import os
 import platform
+import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -346,6 +347,10 @@ class _Builder:
             if passive:
                 cons(tau[1] / U_SCALE, -lim / U_SCALE, lim / U_SCALE, "torque_limit_tau12")
 
+        def act(dtau):
+            # Only motors are charged for torque rate: a passive tau12 is the spring (free).
+            return dtau[0] if passive else dtau
+
         def running(x, tau):
             L = (w12 * tau[1] ** 2 if not passive else 0) + w1 * tau[0] ** 2
             P1 = tau[0] * x[2]
@@ -383,10 +388,10 @@ class _Builder:
             if mid:
                 path(XM[k], tau_m, a_m)
                 run_int += self.scheme.quadrature(h, running(X[k], tau_k), running(XE[k], tau_k1), running(XM[k], tau_m))
-                rate_int += (ca.sumsqr(tau_m - tau_k) + ca.sumsqr(tau_k1 - tau_m)) / (h / 2)
+                rate_int += (ca.sumsqr(act(tau_m - tau_k)) + ca.sumsqr(act(tau_k1 - tau_m))) / (h / 2)
             else:
                 run_int += self.scheme.quadrature(h, running(X[k], tau_k), running(XE[k], tau_k1))
-                rate_int += ca.sumsqr(tau_k1 - tau_k) / h
+                rate_int += ca.sumsqr(act(tau_k1 - tau_k)) / h
         path(X[N], pts[N][0], pts[N][1])
         if fix_xN:
             cons(X[N] - p_xN, 0.0, 0.0, "boundary")
@@ -509,13 +514,17 @@ class _Builder:
         return w0
 
 
+_SOLVE_LOCK = threading.Lock()
+
+
 def _builder(
     params: LegParameters, opts: PlanOptions, periodic: bool, passive: bool, end_angle: bool = False,
     fixed: tuple[bool, bool, bool, bool] = (False, False, False, False),
 ) -> tuple[_Builder, bool]:
     if opts.solver != "fatrop":
         fixed = (False, False, False, False)
-    key = (params, opts, periodic, passive, end_angle, fixed)
+    # The weights are NLP parameters (set per solve): they must not force a rebuild (or a recompile).
+    key = (params, replace(opts, w1=0.0, w12=0.0, w_work=0.0, w_rate=0.0), periodic, passive, end_angle, fixed)
     b = _CACHE.get(key)
     if b is not None:
         return b, True
@@ -595,10 +604,13 @@ def _solve(
     pval += list(x0_fixed if x0_fixed is not None else np.zeros(4)) + list(xN_fixed if xN_fixed is not None else np.zeros(4))
     pval += [lo] + ([spring.K_fix_Nmprad, spring.theta12_0_rad] if spring is not None else [0.0, 0.0])
     say("solving")
-    t0 = time.perf_counter()
-    sol = b.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=pval)
-    solve_time = time.perf_counter() - t0
-    st = b.solver.stats()
+    # Cached solvers are shared by every caller in the process (threads of a Dask worker too),
+    # and stats() describes the last call: solve and read them as one.
+    with _SOLVE_LOCK:
+        t0 = time.perf_counter()
+        sol = b.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=pval)
+        solve_time = time.perf_counter() - t0
+        st = b.solver.stats()
     wopt = np.array(sol["x"]).ravel()
     gopt = np.array(sol["g"]).ravel()
     status = st.get("return_status", "unknown")
@@ -627,7 +639,7 @@ def _solve(
     }
     metrics = {
         "int_tau1_sq_N2m2s": float(run_int[0]),
-        "int_tau12_sq_N2m2s": float(np.sum(tau[1] ** 2) * 0 + run_int[1]) if spring is None else float("nan"),
+        "int_tau12_sq_N2m2s": float(run_int[1]) if spring is None else float("nan"),
         "positive_work_active_J": _positive_work(get_transcription(opts.transcription), T / N, X, XM, tau, tau_m, spring is None),
         "peak_abs_tau1_Nm": float(np.max(np.abs(tau[0]))),
         "peak_abs_tau12_Nm": float(np.max(np.abs(tau[1]))),
