@@ -368,8 +368,9 @@ class PlanSection(_Section):
     knee_min_rad: float = 0.1
     knee_max_rad: float = 2.8
     leg_length_constraint: bool = True
-    lm_min_m: float = 0.6
-    lm_max_m: float = 0.8
+    # Leg length |hip| as fractions of the reach l1 + l2 (scales with [patient]): 0.6-0.8 m for the paper.
+    lm_min_frac: float = Field(0.75, gt=0.0)
+    lm_max_frac: float = Field(1.0, gt=0.0, le=1.0)
     unilateral: bool = True
     friction_cone: bool = True
     friction_mu: float = Field(1.0, gt=0.0)
@@ -387,7 +388,7 @@ class PlanSection(_Section):
 
     @model_validator(mode="after")
     def _consistent(self) -> "PlanSection":
-        for lo, hi in (("knee_min_rad", "knee_max_rad"), ("lm_min_m", "lm_max_m"), ("K_min_Nmprad", "K_max_Nmprad"),
+        for lo, hi in (("knee_min_rad", "knee_max_rad"), ("lm_min_frac", "lm_max_frac"), ("K_min_Nmprad", "K_max_Nmprad"),
                        ("theta12_0_min_rad", "theta12_0_max_rad")):  # fmt: skip
             if not getattr(self, lo) < getattr(self, hi):
                 raise ValueError(f"{lo}: must be below {hi}, got {getattr(self, lo)!r} >= {getattr(self, hi)!r}")

@@ -12,7 +12,7 @@ def test_codegen_matches_and_is_cached(tmp_path, monkeypatch):
     monkeypatch.setenv("AFO_OPT_CACHE", str(tmp_path / "cache"))
     assert cache_dir() == tmp_path / "cache"
     base = PlanOptions(intervals=3, transcription="trapezoidal", friction_mu=None, unilateral=False,
-                       leg_length_bounds_m=None, hip_min_y_m=None, knee_bounds_rad=(-3.0, 3.0))  # fmt: skip
+                       leg_length_bounds_frac=None, hip_min_y_m=None, knee_bounds_rad=(-3.0, 3.0))  # fmt: skip
     ref = plan_stance(options=base)
     cg = plan_stance(options=PlanOptions(**{**base.__dict__, "codegen": True}))
     files = list((tmp_path / "cache").glob("plan-ipopt-*.casadi"))
@@ -31,7 +31,7 @@ def test_codegen_leaves_the_working_directory_clean(tmp_path, monkeypatch):
     work.mkdir()
     monkeypatch.chdir(work)
     opts = PlanOptions(intervals=2, transcription="trapezoidal", friction_mu=None, unilateral=False,
-                       leg_length_bounds_m=None, hip_min_y_m=None, codegen=True, w12=2.0)  # fmt: skip
+                       leg_length_bounds_frac=None, hip_min_y_m=None, codegen=True, w12=2.0)  # fmt: skip
     assert plan_stance(options=opts).success
     clear_cache()
     assert plan_stance(options=opts).success

@@ -79,3 +79,14 @@ def test_fatrop_periodic_step_matches_ipopt():
     assert p.objective == pytest.approx(q.objective, rel=1e-6)
     mapped, _, _ = _through_leg_change(p.x[-1], p.x[0])
     np.testing.assert_allclose(mapped, p.x[0], atol=1e-7)
+
+
+def test_leg_length_bounds_scale_with_the_leg():
+    """A tall patient's step may use legs longer than the paper's 0.8 m reach (bounds are fractions of l1 + l2)."""
+    from afo_opt.params import LegParameters
+
+    tall = LegParameters(l1_m=0.466, l2_m=0.466, lm_ref_m=0.9, m0_kg=70.0)
+    plan = plan_periodic_step(tall, 1.0, step_time_s=0.6, options=PlanOptions(intervals=20))
+    assert plan.success, plan.status
+    lm = plan.columns()["lm_m"]
+    assert lm.max() > 0.8 and lm.max() <= 2 * 0.466 * (1 + 1e-6) and lm.min() >= 0.75 * 2 * 0.466 * (1 - 1e-6)

@@ -114,7 +114,10 @@ class PlanOptions:
     """Transcription, solver and constraint options shared by all problems (SI units).
 
     ``friction_mu=None`` drops the friction cone; ``unilateral=False`` drops
-    ``grf_y >= 0``; ``leg_length_bounds_m=None`` and ``hip_min_y_m=None`` drop
+    ``grf_y >= 0``; ``leg_length_bounds_frac`` bounds the leg length ``|hip|`` as
+    fractions of the leg's reach ``l1 + l2`` (so it scales with the patient; the
+    default (0.75, 1.0) is 0.6-0.8 m for the paper's leg);
+    ``leg_length_bounds_frac=None`` and ``hip_min_y_m=None`` drop
     those path constraints. ``codegen=True`` compiles the solver's functions to C
     (gcc, tens of seconds once) and caches the compiled solver on disk, keyed by a
     hash of the problem and of the planner's source (see :func:`cache_dir`). ``verbose`` lets the solver print (off by default).
@@ -129,7 +132,7 @@ class PlanOptions:
     w_work: float = 0.0
     w_rate: float = 0.0
     knee_bounds_rad: tuple[float, float] = (0.1, 2.8)
-    leg_length_bounds_m: tuple[float, float] | None = (0.6, 0.8)
+    leg_length_bounds_frac: tuple[float, float] | None = (0.75, 1.0)
     friction_mu: float | None = 1.0
     unilateral: bool = True
     hip_min_y_m: float | None = 0.2
@@ -146,7 +149,7 @@ class PlanOptions:
             raise PlanningError(f"intervals: must lie in [2, 2000], got {self.intervals!r}")
         if not self.torque_limit_Nm > 0:
             raise PlanningError(f"torque_limit_Nm: must be > 0, got {self.torque_limit_Nm!r}")
-        for name in ("knee_bounds_rad", "leg_length_bounds_m"):
+        for name in ("knee_bounds_rad", "leg_length_bounds_frac"):
             if getattr(self, name) is None:
                 continue
             lo, hi = getattr(self, name)
@@ -334,8 +337,10 @@ class _Builder:
 
         def path(x, tau, a):
             hip = dyn.hip_position(x[:2])
-            if opts.leg_length_bounds_m is not None:
-                cons(ca.sqrt(ca.sumsqr(hip)), *opts.leg_length_bounds_m, "leg_length")
+            if opts.leg_length_bounds_frac is not None:
+                reach = params.l1_m + params.l2_m
+                lo_f, hi_f = opts.leg_length_bounds_frac
+                cons(ca.sqrt(ca.sumsqr(hip)), lo_f * reach, hi_f * reach, "leg_length")
             if opts.hip_min_y_m is not None:
                 cons(hip[1], opts.hip_min_y_m, ca.inf, "hip_floor")
             grf = dyn.ground_reaction(x[:2], x[2:], a)

@@ -29,7 +29,7 @@ def options_from_scenario(scenario: Any) -> PlanOptions:
         w_work=s.w_work,
         w_rate=s.w_rate,
         knee_bounds_rad=(s.knee_min_rad, s.knee_max_rad),
-        leg_length_bounds_m=(s.lm_min_m, s.lm_max_m) if s.leg_length_constraint else None,
+        leg_length_bounds_frac=(s.lm_min_frac, s.lm_max_frac) if s.leg_length_constraint else None,
         friction_mu=s.friction_mu if s.friction_cone else None,
         unilateral=s.unilateral,
         hip_min_y_m=s.hip_min_y_m if s.hip_floor_constraint else None,
