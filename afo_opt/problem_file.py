@@ -207,6 +207,13 @@ class ControllerSection(_Section):
     # Cartesian PD: world-frame velocity reference, horizontal (conventional) or tangential.
     cartesian_velocity_reference: Literal["horizontal", "tangential"] = "horizontal"
 
+    @field_validator("K_fix_Nmprad", "theta12_0_rad", "passive_Kd_min_Nspm", "passive_Kd_max_Nspm")
+    @classmethod
+    def _finite(cls, v: float | None) -> float | None:
+        if v is not None and not math.isfinite(v):
+            raise ValueError(f"must be finite, got {v!r}")
+        return v
+
 
 class WalkSection(_Section):
     """Multi-step walking (Section V)."""
@@ -386,6 +393,19 @@ class PlanSection(_Section):
     max_iter: int = Field(500, ge=1)
     codegen: bool = False  # compile the solver to C once (gcc, tens of seconds) and cache it on disk
 
+    @field_validator(
+        "speed_mps", "step_time_s", "duration_s", "end_theta1_rad", "end_theta2_rad", "end_dtheta1_radps",
+        "end_dtheta12_radps", "end_leg_angle_rad", "torque_limit_Nm", "w1", "w12", "w_work", "w_rate",
+        "friction_mu", "hip_min_y_m", "tol", "step_time_bounds_s", "duration_bounds_s",
+    )
+    @classmethod
+    def _finite(cls, v: Any) -> Any:
+        # Infinity means "no bound" only for the knee range and the spring's bounds.
+        values = v if isinstance(v, (tuple, list)) else (v,)
+        if any(x is not None and not math.isfinite(x) for x in values):
+            raise ValueError(f"must be finite, got {v!r}")
+        return v
+
     @model_validator(mode="after")
     def _consistent(self) -> "PlanSection":
         for lo, hi in (("knee_min_rad", "knee_max_rad"), ("lm_min_frac", "lm_max_frac"), ("K_min_Nmprad", "K_max_Nmprad"),
@@ -401,6 +421,8 @@ class PlanSection(_Section):
             raise ValueError("end_theta1_rad: give all four end_* state keys or none")
         if self.duration_s is not None and self.duration_bounds_s is not None:
             raise ValueError("duration_s: give duration_s (fixed) or duration_bounds_s (free), not both")
+        if self.end_leg_angle_rad is not None and self.end_theta1_rad is not None:
+            raise ValueError("end_leg_angle_rad: give an end leg angle or a full end state (end_*), not both")
         return self
 
 

@@ -41,7 +41,12 @@ def test_every_shipped_problem_file_loads(path):
         ("[model\n", "not valid TOML"),
         ("[stance]\nfloor_m = nan\n", "stance.floor_m: must be finite"),
         ("[stance]\nkick_out_alpha_rad = inf\n", "stance.kick_out_alpha_rad: must be finite"),
-        ("[controller]\ntheta12_0_rad = nan\n", "controller.theta12_0_rad: must be a number, got nan"),
+        ("[start]\ntheta1_rad = nan\n", "start.theta1_rad: must be a number, got nan"),
+        ("[controller]\ntheta12_0_rad = inf\n", "controller.theta12_0_rad: must be finite"),
+        ("[plan]\nw1 = inf\n", "plan.w1: must be finite"),
+        ("[plan]\nhip_min_y_m = -inf\n", "plan.hip_min_y_m: must be finite"),
+        ("[plan]\nend_leg_angle_rad = 1.1\nend_theta1_rad = 1.0\nend_theta2_rad = 0.4\nend_dtheta1_radps = 0.0\n"
+         "end_dtheta12_radps = 0.0\n", "plan.end_leg_angle_rad: give an end leg angle or a full end state"),
     ],
 )
 def test_bad_files_give_one_line_naming_file_and_key(tmp_path, text, expected):
