@@ -68,3 +68,21 @@ def test_stance_problem_file_and_passive_codesign(tmp_path):
     meta = json.loads((tmp_path / "c" / "plan.json").read_text())
     assert meta["spring"]["optimized"] and meta["duration_s"] == pytest.approx(0.6)
     assert "spring K_fix" in r.stdout
+
+
+def test_output_that_cannot_be_a_directory_and_incomplete_plans(tmp_path):
+    blocker = tmp_path / "taken"
+    blocker.write_text("a file")
+    r = run("--out", str(blocker), "--no-plots", cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.strip() == f"error: --out: {blocker} exists and is not a directory"
+    stub = tmp_path / "plan.json"
+    stub.write_text('{"format": "afo-opt-plan/1"}')
+    with pytest.raises(ValueError, match="not a complete plan"):
+        Plan.load(stub)
+
+
+def test_a_plan_without_plots_removes_the_stale_picture(tmp_path):
+    assert run("--intervals", "10", "--out", "o", cwd=tmp_path).returncode == 0
+    assert (tmp_path / "o" / "plan.png").is_file()
+    assert run("--intervals", "12", "--out", "o", "--no-plots", cwd=tmp_path).returncode == 0
+    assert not (tmp_path / "o" / "plan.png").exists()

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ._app import EXIT_BAD_INPUT, EXIT_FAILED, app, console, err_console, fail, load_scenario
+from ._app import EXIT_BAD_INPUT, EXIT_FAILED, app, check_out_dir, console, err_console, fail, load_scenario
 
 
 @app.command()
@@ -33,18 +33,26 @@ def plan(
     from ..planning import Plan, PlanningError
     from ..planning.scenario import options_from_scenario, plan_from_scenario
 
+    import math
+
+    if out.exists() and not out.is_dir():
+        fail(f"--out: {out} exists and is not a directory")
     scenario = load_scenario(problem)
     if speed is not None and not (0.0 < speed <= 5.0):
         fail(f"--speed: must lie in (0, 5] m/s, got {speed!r}", EXIT_BAD_INPUT)
     if kind is not None and kind not in ("periodic-step", "stance"):
         fail(f"--kind: expected periodic-step or stance, got {kind!r}")
     if step_time is not None:
-        if not step_time > 0:
-            fail(f"--step-time: must be > 0 s, got {step_time!r}")
+        if not (step_time > 0 and math.isfinite(step_time)):
+            fail(f"--step-time: must be a positive number of seconds, got {step_time!r}")
         scenario = scenario.model_copy(update={"plan": scenario.plan.model_copy(update={"step_time_s": step_time})})
     opts = options_from_scenario(scenario)
     changes = {k: v for k, v in (("intervals", intervals), ("transcription", transcription), ("solver", solver)) if v is not None}
     opts = replace(opts, verbose=verbose, codegen=codegen or opts.codegen, **changes)
+    try:
+        opts = opts.validated()
+    except ValueError as exc:  # PlanningError or an unknown transcription
+        fail(str(exc))
     seed = guess if guess in ("kinematic", "pd") else None
     if guess is not None and seed is None:
         try:
@@ -52,6 +60,7 @@ def plan(
         except ValueError as exc:
             fail(str(exc))
     progress = (lambda m: err_console.print(m, markup=False, highlight=False)) if verbose else None
+    check_out_dir(out)  # every input checked: make sure the plan can be written before solving
     try:
         result = plan_from_scenario(
             scenario, kind=kind, speed_mps=speed, passive=passive or None, optimize_spring=optimize_spring or None,
@@ -66,10 +75,13 @@ def plan(
             EXIT_FAILED,
         )
     paths = result.write(out)
+    png = out / "plan.png"
     if plots:
         from ..planning.diagnostics import plot_plan
 
-        paths["png"] = plot_plan(result, out / "plan.png")
+        paths["png"] = plot_plan(result, png)
+    elif png.is_file():
+        png.unlink()  # it drew the plan this one replaces: a stale picture beside new numbers misleads
     _print_summary(result, paths)
 
 
@@ -99,5 +111,13 @@ def _print_summary(p, paths) -> None:
     active = ", ".join(f"{k} ({v})" for k, v in p.active_constraints.items()) or "none"
     t.add_row("active constraints", active)
     console.print(t)
+    for bound in ("duration_min", "duration_max"):
+        if bound in p.active_constraints:
+            console.print(
+                f"note: the step time sits on its {'lower' if bound.endswith('min') else 'upper'} bound "
+                f"({p.duration_s:.3f} s). The model has no swing leg, so shorter steps always cost less: "
+                "give --step-time (or [plan] step_time_s) to design for a cadence.",
+                markup=False, highlight=False,
+            )
     for name, path in paths.items():
         console.print(f"wrote {path}", highlight=False)

@@ -281,44 +281,47 @@ class Plan:
             raise ValueError(f"{js}: not a plan file: {exc}") from None
         if not isinstance(meta, dict) or meta.get("format") != FORMAT:
             raise ValueError(f"{js}: not a plan file (format {meta.get('format') if isinstance(meta, dict) else None!r})")
-        mesh_path = js.parent / meta["files"]["mesh"]
         try:
-            cols = read_csv_columns(mesh_path)
-        except FileNotFoundError:
-            raise ValueError(f"{mesh_path}: missing (plan incomplete)") from None
-        node = cols["node"].astype(int)
-        X = np.stack([cols["theta1_rad"], cols["theta2_rad"], cols["dtheta1_radps"], cols["dtheta2_radps"]], axis=1)
-        U = np.stack([cols["tau1_Nm"], cols["tau12_Nm"]], axis=1)
-        A = np.stack([cols["ddtheta1_radps2"], cols["ddtheta2_radps2"]], axis=1)
-        k, m = node == 0, node == 1
-        t_knots = np.asarray(meta["t_knots_s"], dtype=float)
-        if int(k.sum()) != t_knots.shape[0]:
-            raise ValueError(f"{mesh_path}: {int(k.sum())} knots but the summary lists {t_knots.shape[0]}")
-        none = lambda v: None if v is None else float(v)  # noqa: E731
-        return cls(
-            success=bool(meta["success"]),
-            status=str(meta["status"]),
-            kind=str(meta["kind"]),
-            transcription=str(meta["transcription"]),
-            solver=str(meta["solver"]),
-            iterations=int(meta["iterations"]),
-            solve_time_s=float(meta["solve_time_s"]),
-            build_time_s=float(meta["build_time_s"]),
-            objective=float(meta["objective"]),
-            objective_terms={k2: float(v) for k2, v in meta["objective_terms"].items()},
-            metrics={k2: (float("nan") if v is None else float(v)) for k2, v in meta["metrics"].items()},
-            max_defect=float(meta["max_defect"]),
-            active_constraints=dict(meta["active_constraints"]),
-            spring=meta["spring"],
-            params=LegParameters(**meta["params"]),
-            t_s=t_knots,
-            x=X[k],
-            u=U[k],
-            a=A[k],
-            x_mid=X[m].reshape(-1, 4),
-            u_mid=U[m].reshape(-1, 2),
-            a_mid=A[m].reshape(-1, 2),
-            speed_mps=none(meta.get("speed_mps")),
-            step_length_m=none(meta.get("step_length_m")),
-            options=dict(meta.get("options", {})),
-        )
+            mesh_path = js.parent / meta["files"]["mesh"]
+            try:
+                cols = read_csv_columns(mesh_path)
+            except FileNotFoundError:
+                raise ValueError(f"{mesh_path}: missing (plan incomplete)") from None
+            node = cols["node"].astype(int)
+            X = np.stack([cols["theta1_rad"], cols["theta2_rad"], cols["dtheta1_radps"], cols["dtheta2_radps"]], axis=1)
+            U = np.stack([cols["tau1_Nm"], cols["tau12_Nm"]], axis=1)
+            A = np.stack([cols["ddtheta1_radps2"], cols["ddtheta2_radps2"]], axis=1)
+            k, m = node == 0, node == 1
+            t_knots = np.asarray(meta["t_knots_s"], dtype=float)
+            if int(k.sum()) != t_knots.shape[0]:
+                raise ValueError(f"{mesh_path}: {int(k.sum())} knots but the summary lists {t_knots.shape[0]}")
+            none = lambda v: None if v is None else float(v)  # noqa: E731
+            return cls(
+                success=bool(meta["success"]),
+                status=str(meta["status"]),
+                kind=str(meta["kind"]),
+                transcription=str(meta["transcription"]),
+                solver=str(meta["solver"]),
+                iterations=int(meta["iterations"]),
+                solve_time_s=float(meta["solve_time_s"]),
+                build_time_s=float(meta["build_time_s"]),
+                objective=float(meta["objective"]),
+                objective_terms={k2: float(v) for k2, v in meta["objective_terms"].items()},
+                metrics={k2: (float("nan") if v is None else float(v)) for k2, v in meta["metrics"].items()},
+                max_defect=float(meta["max_defect"]),
+                active_constraints=dict(meta["active_constraints"]),
+                spring=meta["spring"],
+                params=LegParameters(**meta["params"]),
+                t_s=t_knots,
+                x=X[k],
+                u=U[k],
+                a=A[k],
+                x_mid=X[m].reshape(-1, 4),
+                u_mid=U[m].reshape(-1, 2),
+                a_mid=A[m].reshape(-1, 2),
+                speed_mps=none(meta.get("speed_mps")),
+                step_length_m=none(meta.get("step_length_m")),
+                options=dict(meta.get("options", {})),
+            )
+        except (KeyError, TypeError, IndexError) as exc:
+            raise ValueError(f"{js}: not a complete plan (missing or malformed {exc})") from None
