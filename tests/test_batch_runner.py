@@ -195,3 +195,10 @@ def test_compare_job_rows_agree_with_the_simulate_job():
         sim = get_job("simulate")(parse_problem({**base, "controller": {"theta12_0_rad": 1.72, "kind": kind}}))
         for name in ("mean_speed_mps", "rms_v_ly_error_mps", "peak_tau1_Nm", "active_positive_work_per_step_J"):
             assert row[f"{kind}.{name}"] == sim[name], (kind, name)  # one metrics function, same run
+
+
+def test_a_failed_plan_leaves_its_numbers_blank():
+    """A solver that gives up is a failed row; its last iterate is not reported as a result."""
+    row = get_job("plan")(parse_problem({"plan": {"torque_limit_Nm": 20.0, "intervals": 10, "max_iter": 50}}))
+    assert row["success"] is False and "Maximum_Iterations_Exceeded" in row["message"]
+    assert all(math.isnan(row[k]) for k in ("objective", "max_defect", "duration_s", "plan_peak_abs_tau1_Nm"))

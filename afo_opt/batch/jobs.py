@@ -199,22 +199,26 @@ def plan_job(scenario: Any) -> dict[str, Any]:
     from ..planning.scenario import plan_from_scenario
 
     plan = plan_from_scenario(scenario)
+    ok = bool(plan.success)
+    nan = float("nan")
+    # A failed solve's last iterate is not a result: its numbers stay blank (NaN) in the row.
+    value = (lambda v: nan if v is None else float(v)) if ok else (lambda v: nan)
     out: dict[str, Any] = {
-        "success": bool(plan.success),
+        "success": ok,
         "message": f"{plan.kind}: {plan.status}",
         "solver_status": plan.status,
         "iterations": int(plan.iterations),
-        "objective": float(plan.objective),
-        "max_defect": float(plan.max_defect),
-        "duration_s": plan.duration_s,
-        "step_length_m": plan.step_length_m,
+        "objective": value(plan.objective),
+        "max_defect": value(plan.max_defect),
+        "duration_s": value(plan.duration_s),
+        "step_length_m": value(plan.step_length_m),
     }
     # solve_time_s / build_time_s are timings (depend on the machine and the
     # per-process problem cache): the row's wall_time_s covers them.
-    out.update({f"plan_{k}": float(v) for k, v in sorted(plan.metrics.items())})
+    out.update({f"plan_{k}": value(v) for k, v in sorted(plan.metrics.items())})
     if plan.spring:
-        out["spring_K_fix_Nmprad"] = float(plan.spring["K_fix_Nmprad"])
-        out["spring_theta12_0_rad"] = float(plan.spring["theta12_0_rad"])
+        out["spring_K_fix_Nmprad"] = value(plan.spring["K_fix_Nmprad"])
+        out["spring_theta12_0_rad"] = value(plan.spring["theta12_0_rad"])
     return out
 
 
