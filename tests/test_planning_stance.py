@@ -178,3 +178,15 @@ def test_changing_a_weight_reuses_the_built_problem():
     # ... and the weight really acts: tau1 is charged 3x, so the optimum moves effort to tau12.
     assert again.metrics["int_tau1_sq_N2m2s"] < first.metrics["int_tau1_sq_N2m2s"]
     assert again.objective_terms["effort_tau1"] == pytest.approx(3.0 * again.metrics["int_tau1_sq_N2m2s"])
+
+
+def test_a_start_of_ones_own_borrows_nothing_from_stance_1_0():
+    """Only the default start implies stance-1.0's end and duration; a user's start gets a free duration."""
+    from afo_opt.planning.problems import DEFAULT_STANCE_DURATION_BOUNDS_S, LegState
+
+    _, _, T0 = stance_1_0()
+    p = plan_stance(start=LegState(1.85, 0.45, -1.2, -1.2), end_leg_angle_rad=1.2, options=PlanOptions(intervals=12))
+    assert p.success
+    lo, hi = DEFAULT_STANCE_DURATION_BOUNDS_S
+    assert lo <= p.duration_s <= hi and abs(p.duration_s - T0) > 0.1
+    assert p.x[-1][0] + 0.5 * p.x[-1][1] == pytest.approx(1.2, abs=1e-9)

@@ -743,6 +743,10 @@ def stance_1_0(params: LegParameters | None = None) -> tuple[LegState, LegState,
     return LegState(1.8, 0.4, rate, rate), LegState(math.pi - 2.2, 0.4, rate, rate), T
 
 
+#: Duration bounds of a stance from a start of one's own when none is given, in seconds.
+DEFAULT_STANCE_DURATION_BOUNDS_S = (0.2, 2.0)
+
+
 def plan_stance(
     params: LegParameters | None = None,
     start: LegState | None = None,
@@ -756,19 +760,26 @@ def plan_stance(
 ) -> Plan:
     """One stance from ``start`` to ``end`` (or a free end posture within the bounds).
 
-    Defaults give ``stance-1.0`` (:func:`stance_1_0`). ``duration_s`` a number fixes
-    the duration; a ``(lo, hi)`` pair frees it. ``end=None`` leaves the end state
-    free (within the path bounds); ``end_leg_angle_rad`` then fixes the kick-out
-    leg angle. ``spring`` makes ``tau12`` passive (eq 13-14), optimised if
+    With no ``start`` the defaults give ``stance-1.0`` (:func:`stance_1_0`: its end
+    state and duration). With a ``start`` of your own nothing of stance-1.0 is
+    borrowed: the duration defaults to free in ``DEFAULT_STANCE_DURATION_BOUNDS_S``.
+    ``duration_s`` a number fixes the duration; a ``(lo, hi)`` pair frees it.
+    ``end=None`` leaves the end state free (within the path bounds);
+    ``end_leg_angle_rad`` then fixes the kick-out leg angle. ``spring`` makes ``tau12`` passive (eq 13-14), optimised if
     ``spring.optimize``. Never prints; ``progress`` gets stage messages.
     """
     params = params or LegParameters()
     opts = options or PlanOptions()
     s0, e0, T0 = stance_1_0(params)
-    start = start or s0
-    if end is None and end_leg_angle_rad is None and duration_s is None:
-        end = e0
-    Tb, Tg = _T_bounds(T0 if duration_s is None else duration_s)
+    if start is None:
+        start = s0
+        if end is None and end_leg_angle_rad is None and duration_s is None:
+            end = e0
+        if duration_s is None:
+            duration_s = T0
+    elif duration_s is None:
+        duration_s = DEFAULT_STANCE_DURATION_BOUNDS_S
+    Tb, Tg = _T_bounds(duration_s)
     a_end = end.alpha_rad if end is not None else (end_leg_angle_rad if end_leg_angle_rad is not None else math.pi - start.alpha_rad)
     lm0 = 2 * params.l_m * math.cos(0.5 * start.theta2_rad)
     g = None

@@ -7,6 +7,8 @@ and the batch runner both call :func:`plan_from_scenario`.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import replace
 from typing import Any, Callable
 
@@ -92,9 +94,8 @@ def plan_from_scenario(
     duration = s.duration_s if s.duration_s is not None else (tuple(s.duration_bounds_s) if s.duration_bounds_s else None)
     end_angle = s.end_leg_angle_rad
     if end is None and end_angle is None:
-        end_angle = 3.141592653589793 - start.alpha_rad  # kick-out at the mirrored leg angle (CONVENTIONS.md)
-    if duration is None:
-        duration = (0.2, 2.0)
+        end_angle = math.pi - start.alpha_rad  # kick-out at the mirrored leg angle (CONVENTIONS.md)
+    # No duration given: plan_stance frees it within DEFAULT_STANCE_DURATION_BOUNDS_S.
     return plan_stance(
         params, start, end, duration, end_leg_angle_rad=end_angle if end is None else None, options=opts,
         spring=spring, guess=guess, progress=progress,
