@@ -62,3 +62,12 @@ def test_load_errors_are_one_line(tmp_path):
     bad.write_text('{"format": "something-else"}')
     with pytest.raises(ValueError, match="not a plan file"):
         Plan.load(tmp_path)
+
+
+def test_dense_columns_end_once_at_the_duration():
+    from afo_opt.planning import PlanOptions, plan_periodic_step
+
+    plan = plan_periodic_step(speed_mps=1.0, step_time_s=0.5, options=PlanOptions(intervals=10))
+    t = plan.columns(0.001)["t_s"]
+    assert t[0] == 0.0 and t[-1] == pytest.approx(plan.duration_s, abs=0) and len(t) == 501
+    assert np.min(np.diff(t)) > 0.5e-3  # no near-duplicate sample at the end

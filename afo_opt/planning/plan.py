@@ -205,8 +205,10 @@ class Plan:
             t, x, u, a, node = (np.asarray(z)[order] for z in (t, x, u, a, node))
         else:
             n = max(int(math.floor(self.duration_s / dense_dt_s + 1e-9)), 1)
-            ts = np.append(np.arange(n + 1) * dense_dt_s, self.duration_s)
-            ts = np.unique(np.clip(ts, 0.0, self.duration_s))
+            ts = np.arange(n + 1) * dense_dt_s
+            # The end itself, unless the grid already lands on it up to round-off (no near-duplicate row).
+            ts = ts[ts < self.duration_s - 1e-6 * dense_dt_s]
+            ts = np.append(ts, self.duration_s)
             s = self.sample_many(ts)
             t, x, u, a = s["t_s"], np.hstack([s["q"], s["v"]]), s["tau"], s["a"]
             node = np.full(t.shape, 2)
