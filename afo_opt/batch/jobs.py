@@ -97,6 +97,7 @@ def statics_job(scenario: Any) -> dict[str, Any]:
     from .. import leg_coords as lc
     from ..gains import pd_gains_from_pole
     from ..model import LegModel
+    from ..params import actuators_from_joint_torques
 
     params = scenario.leg_params()
     s = scenario.start
@@ -104,7 +105,7 @@ def statics_job(scenario: Any) -> dict[str, Any]:
     model = LegModel.from_params(params)
     q = np.array([s.theta1_rad, s.theta2_rad])
     T_grav = model.gravity_torques(q)  # joint torques (T1, T2) that balance gravity
-    tau1, tau12 = float(T_grav[0] - T_grav[1]), float(T_grav[1])  # eq 1-2 inverted
+    tau1, tau12 = (float(t) for t in actuators_from_joint_torques(*T_grav))  # eq 1-2 inverted
     f_lx, f_ly = lc.leg_force_from_torques(s.theta2_rad, tau1, tau12, params.l_m)
     return {
         "Kp_Npm": gains.Kp_Npm,
