@@ -25,10 +25,12 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def plans(scenario):
+    # IPOPT solves the transcription as written (knots are the variables), so the interpolant
+    # tests below hold to round-off; fatrop's staged form is checked against it separately.
     out = {}
     for N in (25, 50, 100):
         for tr in ("hermite-simpson", "trapezoidal"):
-            out[N, tr] = plan_from_scenario(scenario, intervals=N, transcription=tr)
+            out[N, tr] = plan_from_scenario(scenario, intervals=N, transcription=tr, solver="ipopt")
     return out
 
 
