@@ -135,6 +135,21 @@ class Comparison:
         return written
 
 
+def _starting_where_the_plan_starts(scenario: Any, plan: Any) -> Any:
+    """The scenario with its start state replaced by the plan's touch-down state (validated again)."""
+    from .problem_file import parse_problem
+
+    if abs(plan.params.l_m - scenario.leg_params().l_m) > 1e-12:
+        raise ValueError(f"the plan is for l = {plan.params.l_m} m but the scenario's leg has l = {scenario.leg_params().l_m} m")
+    p0 = plan.sample(0.0)
+    data = scenario.model_dump()
+    data["start"] = {
+        "theta1_rad": float(p0.q[0]), "theta2_rad": float(p0.q[1]),
+        "dtheta1_radps": float(p0.v[0]), "dtheta12_radps": float(p0.v[0] + p0.v[1]),
+    }
+    return parse_problem(data, "plan start")
+
+
 def compare_scenario(
     scenario: Any,
     variants: Sequence[str] = VARIANTS,
@@ -149,7 +164,8 @@ def compare_scenario(
         variants: Controller kinds to run, from :data:`VARIANTS`.
         plan: A successful :class:`afo_opt.planning.Plan`; the ``qp`` variant
             then tracks it (each stance from the plan's start time) instead of
-            the constant-speed reference. All variants keep the scenario's start state.
+            the constant-speed reference, and every variant starts from the plan's
+            touch-down state (a time-indexed plan is only a reference from its own start).
         progress: Called as ``progress(variant, index, total)`` before each run.
 
     Raises:
@@ -168,6 +184,8 @@ def compare_scenario(
     if plan is not None and not plan.success:
         raise ValueError(f"the plan did not succeed (status {plan.status}); it cannot be a reference")
 
+    if plan is not None:
+        scenario = _starting_where_the_plan_starts(scenario, plan)
     params = scenario.leg_params()
     model = LegModel.from_params(params)
     results = []

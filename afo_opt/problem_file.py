@@ -375,9 +375,11 @@ class PlanSection(_Section):
     knee_min_rad: float = 0.1
     knee_max_rad: float = 2.8
     leg_length_constraint: bool = True
-    # Leg length |hip| as fractions of the reach l1 + l2 (scales with [patient]): 0.6-0.8 m for the paper.
+    # Leg length |hip| as fractions of the reach l1 + l2 (scales with [patient]): 0.60-0.78 m for the
+    # paper's leg. The upper bound keeps the knee bent, as the paper's lm_ref = 0.78 m does: a straight
+    # knee is singular in the leg coordinates, and a walk's leg change needs reach to spare.
     lm_min_frac: float = Field(0.75, gt=0.0)
-    lm_max_frac: float = Field(1.0, gt=0.0, le=1.0)
+    lm_max_frac: float = Field(0.985, gt=0.0, le=1.0)
     unilateral: bool = True
     friction_cone: bool = True
     friction_mu: float = Field(1.0, gt=0.0)

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from afo_opt.planning import PlanOptions, SpringSpec, plan_periodic_step, plan_stance
+from afo_opt.planning import PlanOptions, SpringSpec, plan_periodic_step
 
 OPTS = PlanOptions(intervals=20)
 
@@ -43,11 +43,12 @@ def test_codesign_lowers_active_effort(fixed_and_codesigned):
 
 def test_codesign_is_a_local_optimum_in_the_spring():
     """Independent check: fixing the spring a little away from the co-designed one costs more."""
-    best = plan_stance(options=OPTS, spring=SpringSpec(optimize=True))
+    best = plan_periodic_step(speed_mps=1.0, step_time_s=0.6, options=OPTS, spring=SpringSpec(optimize=True))
     assert best.success
     K, th = best.spring["K_fix_Nmprad"], best.spring["theta12_0_rad"]
-    # Small steps: the objective is steep in theta12_0 (0.02 rad away the stance is near infeasible).
+    # Small steps: the objective is steep in theta12_0.
     for dK, dth in ((0.01 * K, 0.0), (-0.01 * K, 0.0), (0.0, 0.002), (0.0, -0.002)):
-        p = plan_stance(options=OPTS, spring=SpringSpec(K_fix_Nmprad=K + dK, theta12_0_rad=th + dth), guess=best)
+        spring = SpringSpec(K_fix_Nmprad=K + dK, theta12_0_rad=th + dth)
+        p = plan_periodic_step(speed_mps=1.0, step_time_s=0.6, options=OPTS, spring=spring, guess=best)
         assert p.success
         assert p.objective >= best.objective * (1 - 1e-7)

@@ -118,7 +118,8 @@ def test_sample_is_the_transcription_interpolant(plans):
 
 
 def test_path_constraints_hold_at_collocation_points():
-    opts = PlanOptions(intervals=20, knee_bounds_rad=(0.3, 2.8), friction_mu=0.5, hip_min_y_m=0.6)
+    # The knee bound alone (no leg-length bound, which would keep the knee bent by itself).
+    opts = PlanOptions(intervals=20, knee_bounds_rad=(0.3, 2.8), friction_mu=0.5, hip_min_y_m=0.6, leg_length_bounds_frac=None)
     p = plan_stance(options=opts)
     assert p.success
     cols = p.columns()

@@ -85,7 +85,7 @@ def compare(
     if plan is not None:
         from ._qp_options import apply_qp_options
 
-        # Only the plan is wanted here: every variant keeps the scenario's start state.
+        # Only the plan is wanted here (compare_scenario starts every variant where it starts).
         _, reference = apply_qp_options(scenario, None, plan)
         the_plan = reference.plan
     check_out_dir(out)  # every input checked: now make sure the results can be written

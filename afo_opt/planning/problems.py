@@ -116,7 +116,8 @@ class PlanOptions:
     ``friction_mu=None`` drops the friction cone; ``unilateral=False`` drops
     ``grf_y >= 0``; ``leg_length_bounds_frac`` bounds the leg length ``|hip|`` as
     fractions of the leg's reach ``l1 + l2`` (so it scales with the patient; the
-    default (0.75, 1.0) is 0.6-0.8 m for the paper's leg);
+    default (0.75, 0.975) is 0.60-0.78 m for the paper's leg: the knee stays bent, as with the
+    paper's ``lm_ref``, so plans stay clear of the leg coordinates' straight-knee singularity);
     ``leg_length_bounds_frac=None`` and ``hip_min_y_m=None`` drop
     those path constraints. ``codegen=True`` compiles the solver's functions to C
     (gcc, tens of seconds once) and caches the compiled solver on disk, keyed by a
@@ -132,7 +133,7 @@ class PlanOptions:
     w_work: float = 0.0
     w_rate: float = 0.0
     knee_bounds_rad: tuple[float, float] = (0.1, 2.8)
-    leg_length_bounds_frac: tuple[float, float] | None = (0.75, 1.0)
+    leg_length_bounds_frac: tuple[float, float] | None = (0.75, 0.985)
     friction_mu: float | None = 1.0
     unilateral: bool = True
     hip_min_y_m: float | None = 0.2
