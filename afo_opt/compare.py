@@ -136,7 +136,8 @@ class Comparison:
 
 
 def _starting_where_the_plan_starts(scenario: Any, plan: Any) -> Any:
-    """The scenario with its start state replaced by the plan's touch-down state (validated again)."""
+    """The scenario started at the plan's touch-down state, each later foot placed at the plan's
+    touch-down leg inclination (the planned gait's foot placement), validated again."""
     from .problem_file import parse_problem
 
     if abs(plan.params.l_m - scenario.leg_params().l_m) > 1e-12:
@@ -147,6 +148,7 @@ def _starting_where_the_plan_starts(scenario: Any, plan: Any) -> Any:
         "theta1_rad": float(p0.q[0]), "theta2_rad": float(p0.q[1]),
         "dtheta1_radps": float(p0.v[0]), "dtheta12_radps": float(p0.v[0] + p0.v[1]),
     }
+    data["walk"]["touchdown_phi1_rad"] = 0.5 * math.pi - float(p0.q[0] + 0.5 * p0.q[1])  # eq 25
     return parse_problem(data, "plan start")
 
 
@@ -164,8 +166,10 @@ def compare_scenario(
         variants: Controller kinds to run, from :data:`VARIANTS`.
         plan: A successful :class:`afo_opt.planning.Plan`; the ``qp`` variant
             then tracks it (each stance from the plan's start time) instead of
-            the constant-speed reference, and every variant starts from the plan's
-            touch-down state (a time-indexed plan is only a reference from its own start).
+            the constant-speed reference, and every variant walks the planned gait's
+            geometry: it starts from the plan's touch-down state and places each new
+            foot at the plan's touch-down leg inclination (a time-indexed plan is a
+            reference only from its own start).
         progress: Called as ``progress(variant, index, total)`` before each run.
 
     Raises:

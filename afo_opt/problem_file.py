@@ -225,6 +225,9 @@ class WalkSection(_Section):
     # or of the free pendulum ("pendulum", eq 18); nominal inter-leg angle phi_r (None = from the start posture).
     fixed_point: Literal["stance", "pendulum"] = "stance"
     step_angle_rad: float | None = Field(None, gt=0.0, lt=2.0)
+    # Instead of eq 19: place every new foot so that the new leg's inclination phi1 is this (rad,
+    # negative = hip behind the foot), e.g. a plan's touch-down. None = the step-to-step law.
+    touchdown_phi1_rad: float | None = Field(None, gt=-1.5, lt=0.0)
 
     @field_validator("step_poles")
     @classmethod

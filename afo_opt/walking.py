@@ -84,6 +84,9 @@ class WalkOptions:
         upper_body_com_m: ``l`` of ``b^2 = g / (r + l)``, m.
         fixed_point: ``"stance"`` or ``"pendulum"`` (see the module docstring).
         step_angle_rad: Nominal inter-leg angle ``phi_r``; None = from the start posture.
+        touchdown_phi1_rad: When set, every new foot is placed so that the new leg's inclination
+            is this value (``u_D = phi1_end - touchdown_phi1``) instead of by eq 19: the foot
+            placement of a planned gait (``afo-opt compare --plan``).
         control_rate_Hz, substeps, torque_limit_Nm, floor_m, min_leg_length_m:
             Passed to each stance (:func:`afo_opt.simulate.integrate_stance`).
         max_stance_s: Longest allowed stance, s.
@@ -95,6 +98,7 @@ class WalkOptions:
     upper_body_com_m: float = 0.0
     fixed_point: str = "stance"
     step_angle_rad: float | None = None
+    touchdown_phi1_rad: float | None = None
     control_rate_Hz: float = 1000.0
     substeps: int | None = DEFAULT_SUBSTEPS
     torque_limit_Nm: float | None = None
@@ -109,6 +113,7 @@ class WalkOptions:
         return cls(
             steps=int(w.steps if steps is None else steps), speed_mps=st.speed_mps, step_poles=tuple(w.step_poles),
             upper_body_com_m=w.upper_body_com_m, fixed_point=w.fixed_point, step_angle_rad=w.step_angle_rad,
+            touchdown_phi1_rad=w.touchdown_phi1_rad,
             control_rate_Hz=st.control_rate_Hz, substeps=st.substeps, torque_limit_Nm=st.torque_limit_Nm,
             floor_m=st.floor_m, min_leg_length_m=st.min_leg_length_m, max_stance_s=st.max_duration_s,
         )
@@ -277,7 +282,10 @@ def simulate_walk(
         if k == n_steps - 1:
             break
         end = pendulum_from_leg(q_end[0], q_end[1], v_end[0], v_end[1], l)
-        u_D = foot_placement_rad(end.phi1_rad, end.dphi1_radps, plan.phi_r_rad, plan.dphi_star_radps, plan.gains)
+        if options.touchdown_phi1_rad is not None:
+            u_D = end.phi1_rad - options.touchdown_phi1_rad
+        else:
+            u_D = foot_placement_rad(end.phi1_rad, end.dphi1_radps, plan.phi_r_rad, plan.dphi_star_radps, plan.gains)
         rec["u_D_rad"] = u_D
         rec["pendulum_end"] = _pend_dict(end)
         try:

@@ -112,3 +112,24 @@ def test_a_falling_variant_is_a_row_not_an_error():
 def test_unknown_variant():
     with pytest.raises(ValueError, match="unknown variant 'lqr'"):
         compare_scenario(parse_problem({}), ["pd", "lqr"])
+
+
+def test_with_a_plan_every_variant_starts_at_its_touch_down_and_qp_tracks_it():
+    from afo_opt.planning import PlanOptions, plan_periodic_step
+
+    plan = plan_periodic_step(speed_mps=1.0, options=PlanOptions(intervals=20))
+    assert plan.success
+    comp = compare_scenario(parse_problem({"walk": {"steps": 2}, "stance": {"torque_limit_Nm": 200.0}}), ["qp", "pd"], plan=plan)
+    p0 = plan.sample(0.0)
+    for r in comp.results:
+        c = r.trajectory.columns
+        np.testing.assert_allclose([c["theta1_rad"][0], c["theta2_rad"][0]], p0.q, atol=1e-12)
+        assert r.success, r.metrics.message
+    qp = comp.results[0]
+    assert qp.tracks_plan and not comp.results[1].tracks_plan
+    # Tracking the planned stance from its own start: the first stance's leg length follows the plan.
+    c = qp.trajectory.columns
+    first = (c["step"] == 0) & (c["t_s"] <= plan.duration_s)
+    planned = np.array([2 * 0.4 * np.cos(0.5 * plan.sample(t).q[1]) for t in c["t_s"][first]])
+    assert np.max(np.abs(c["lm_m"][first] - planned)) < 5e-3
+    assert comp.plan_summary is not None

@@ -101,3 +101,14 @@ def test_foot_placed_under_the_hip_is_a_stated_failure(paper_model):
     tr = simulate_walk(paper_model, LegPDController(paper_model, REF), opts)
     assert tr.status == "leg_change_failed" and "under or ahead of the hip" in tr.message
     assert len(tr.steps) == 1 and tr.steps[0]["status"] == "kicked_out"
+
+
+def test_touchdown_inclination_places_every_foot(paper_model):
+    """With a touch-down inclination, each stance after a leg change starts at exactly that phi1 (eq 25)."""
+    tr = simulate_walk(paper_model, LegPDController(paper_model, REF), WalkOptions(steps=4, touchdown_phi1_rad=-0.4))
+    assert tr.success
+    c = tr.columns
+    for k in range(1, 4):
+        i = int(np.argmax(c["step"] == k))
+        assert np.pi / 2 - c["alpha_rad"][i] == pytest.approx(-0.4, abs=1e-12)
+        assert tr.steps[k - 1]["u_D_rad"] == pytest.approx(tr.steps[k - 1]["pendulum_end"]["phi1_rad"] + 0.4, abs=1e-12)
