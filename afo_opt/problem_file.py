@@ -83,6 +83,7 @@ __all__ = [
     "SweepSection",
     "Scenario",
     "load_problem",
+    "read_toml",
     "parse_problem",
     "format_validation_error",
 ]
@@ -543,12 +544,11 @@ def parse_problem(data: dict[str, Any], source: str = "<problem>") -> Scenario:
         raise ProblemFileError(f"{source}: {format_validation_error(exc)}") from None
 
 
-def load_problem(path: str | Path) -> Scenario:
-    """Read and validate a TOML problem file.
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """The TOML document at ``path`` as a dict.
 
     Raises:
-        ProblemFileError: missing or unreadable file, TOML syntax error, unknown
-            key, wrong type or unphysical value (one line: file, key, reason).
+        ProblemFileError: missing or unreadable file, or a TOML syntax error (one line naming the file).
     """
     path = Path(path)
     try:
@@ -558,7 +558,17 @@ def load_problem(path: str | Path) -> Scenario:
     except (OSError, UnicodeDecodeError) as exc:
         raise ProblemFileError(f"{path}: cannot read: {exc}") from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: not valid TOML: {exc}") from None
-    return parse_problem(data, str(path))
+
+
+def load_problem(path: str | Path) -> Scenario:
+    """Read and validate a TOML problem file.
+
+    Raises:
+        ProblemFileError: missing or unreadable file, TOML syntax error, unknown
+            key, wrong type or unphysical value (one line: file, key, reason).
+    """
+    path = Path(path)
+    return parse_problem(read_toml(path), str(path))

@@ -20,12 +20,11 @@ import copy
 import hashlib
 import itertools
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..problem_file import ProblemFileError, Scenario, parse_problem
+from ..problem_file import ProblemFileError, Scenario, parse_problem, read_toml
 
 __all__ = ["Case", "Study", "expand_cases", "load_study", "study_from_dict", "case_key"]
 
@@ -159,14 +158,4 @@ def study_from_dict(data: dict[str, Any], source: str = "<problem>", job: str | 
 def load_study(path: str | Path, job: str | None = None) -> Study:
     """Read a TOML problem file and expand it into validated cases (one-line errors)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ProblemFileError(f"{path}: no such problem file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ProblemFileError(f"{path}: cannot read: {exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemFileError(f"{path}: not valid TOML: {exc}") from None
-    return expand_cases(data, str(path), job)
+    return expand_cases(read_toml(path), str(path), job)
