@@ -38,9 +38,9 @@ import os
 import platform
 import threading
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable
 
 import casadi as ca
 import numpy as np
@@ -744,6 +744,21 @@ def stance_1_0(params: LegParameters | None = None) -> tuple[LegState, LegState,
     return LegState(1.8, 0.4, rate, rate), LegState(math.pi - 2.2, 0.4, rate, rate), T
 
 
+def _resolve_guess(guess: Any, T_s: float, *, pd: Callable[[], Guess | None], kinematic: Callable[[], Guess]) -> Guess:
+    """The initial guess a caller asked for: a Plan (rescaled to ``T_s``), a Guess, ``"pd"`` or ``"kinematic"``.
+
+    ``"pd"`` falls back to the kinematic guess when the simulated PD law does not reach kick-out.
+    """
+    if isinstance(guess, Plan):
+        return guess_from_plan(guess, T_s)
+    if isinstance(guess, Guess):
+        return guess
+    if guess not in (None, "kinematic", "pd"):
+        raise PlanningError(f"guess: expected a Plan, a Guess, 'kinematic' or 'pd', got {guess!r}")
+    g = pd() if guess == "pd" else None
+    return g if g is not None else kinematic()
+
+
 #: Duration bounds of a stance from a start of one's own when none is given, in seconds.
 DEFAULT_STANCE_DURATION_BOUNDS_S = (0.2, 2.0)
 
@@ -783,18 +798,12 @@ def plan_stance(
     Tb, Tg = _T_bounds(duration_s)
     a_end = end.alpha_rad if end is not None else (end_leg_angle_rad if end_leg_angle_rad is not None else math.pi - start.alpha_rad)
     lm0 = 2 * params.l_m * math.cos(0.5 * start.theta2_rad)
-    g = None
-    if isinstance(guess, Plan):
-        g = guess_from_plan(guess, Tg)
-    elif isinstance(guess, Guess):
-        g = guess
-    elif guess == "pd":
-        g = _cached_pd_guess(params, tuple(start.x), lm0 * abs(start.alpha_rad - a_end) / Tg, a_end)
-    elif guess not in (None, "kinematic"):
-        raise PlanningError(f"guess: expected a Plan, a Guess, 'kinematic' or 'pd', got {guess!r}")
-    if g is None:
-        lm1 = 2 * params.l_m * math.cos(0.5 * end.theta2_rad) if end is not None else lm0
-        g = _cached_kinematic_guess(params, Tg, start.alpha_rad, a_end, lm0, lm1)
+    lm1 = 2 * params.l_m * math.cos(0.5 * end.theta2_rad) if end is not None else lm0
+    g = _resolve_guess(
+        guess, Tg,
+        pd=lambda: _cached_pd_guess(params, tuple(start.x), lm0 * abs(start.alpha_rad - a_end) / Tg, a_end),
+        kinematic=lambda: _cached_kinematic_guess(params, Tg, start.alpha_rad, a_end, lm0, lm1),
+    )  # fmt: skip
     return _solve(
         params, opts, "stance", False, spring, start.x, None if end is None else end.x, Tb, Tg, g,
         end_leg_angle_rad, None, progress,
@@ -829,17 +838,11 @@ def plan_periodic_step(
     lm = params.lm_ref_m
     d = min(speed_mps * Tg, 1.6 * lm)
     alpha0 = math.acos(-0.5 * d / lm)
-    g = None
-    if isinstance(guess, Plan):
-        g = guess_from_plan(guess, Tg)
-    elif isinstance(guess, Guess):
-        g = guess
-    elif guess == "pd":
-        thm = math.acos(lm / (2 * params.l_m))
-        rate = -speed_mps / (2 * params.l_m * math.cos(thm))
-        g = _cached_pd_guess(params, (alpha0 - thm, 2 * thm, rate, 0.0), speed_mps, math.pi - alpha0)
-    elif guess not in (None, "kinematic"):
-        raise PlanningError(f"guess: expected a Plan, a Guess, 'kinematic' or 'pd', got {guess!r}")
-    if g is None:
-        g = _cached_kinematic_guess(params, Tg, alpha0, math.pi - alpha0, lm, lm)
+    thm = math.acos(lm / (2 * params.l_m))
+    rate = -speed_mps / (2 * params.l_m * math.cos(thm))
+    g = _resolve_guess(
+        guess, Tg,
+        pd=lambda: _cached_pd_guess(params, (alpha0 - thm, 2 * thm, rate, 0.0), speed_mps, math.pi - alpha0),
+        kinematic=lambda: _cached_kinematic_guess(params, Tg, alpha0, math.pi - alpha0, lm, lm),
+    )  # fmt: skip
     return _solve(params, opts, "periodic-step", True, spring, None, None, Tb, Tg, g, None, speed_mps, progress)
