@@ -135,23 +135,6 @@ class Comparison:
         return written
 
 
-def _starting_where_the_plan_starts(scenario: Any, plan: Any) -> Any:
-    """The scenario started at the plan's touch-down state, each later foot placed at the plan's
-    touch-down leg inclination (the planned gait's foot placement), validated again."""
-    from .problem_file import parse_problem
-
-    if abs(plan.params.l_m - scenario.leg_params().l_m) > 1e-12:
-        raise ValueError(f"the plan is for l = {plan.params.l_m} m but the scenario's leg has l = {scenario.leg_params().l_m} m")
-    p0 = plan.sample(0.0)
-    data = scenario.model_dump()
-    data["start"] = {
-        "theta1_rad": float(p0.q[0]), "theta2_rad": float(p0.q[1]),
-        "dtheta1_radps": float(p0.v[0]), "dtheta12_radps": float(p0.v[0] + p0.v[1]),
-    }
-    data["walk"]["touchdown_phi1_rad"] = 0.5 * math.pi - float(p0.q[0] + 0.5 * p0.q[1])  # eq 25
-    return parse_problem(data, "plan start")
-
-
 def compare_scenario(
     scenario: Any,
     variants: Sequence[str] = VARIANTS,
@@ -185,11 +168,11 @@ def compare_scenario(
         raise ValueError(f"unknown variant {unknown[0]!r}; valid: {', '.join(VARIANTS)}")
     if not variants:
         raise ValueError("no variant to compare")
-    if plan is not None and not plan.success:
-        raise ValueError(f"the plan did not succeed (status {plan.status}); it cannot be a reference")
 
     if plan is not None:
-        scenario = _starting_where_the_plan_starts(scenario, plan)
+        from .planning.scenario import scenario_at_plan_start
+
+        scenario = scenario_at_plan_start(scenario, plan)
     params = scenario.leg_params()
     model = LegModel.from_params(params)
     results = []

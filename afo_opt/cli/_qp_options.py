@@ -25,20 +25,16 @@ def apply_qp_options(scenario, qp_solver: str | None, plan_path: Path | None):
     if plan_path is not None:
         from ..controllers.plan_reference import PlanReference
         from ..planning.plan import Plan
+        from ..planning.scenario import scenario_at_plan_start
 
         try:
             plan = Plan.load(plan_path)
         except ValueError as exc:
             fail(f"--plan: {exc}")
-        if not plan.success:
-            fail(f"--plan: {plan_path} is a failed plan (status {plan.status}); its values are not a reference")
-        p0 = plan.sample(0.0)
-        if abs(plan.params.l_m - scenario.leg_params().l_m) > 1e-12:
-            fail(f"--plan: planned for l = {plan.params.l_m} m but the scenario's leg has l = {scenario.leg_params().l_m} m")
-        scenario = scenario_with_overrides(
-            scenario,
-            start={"theta1_rad": float(p0.q[0]), "theta2_rad": float(p0.q[1]), "dtheta1_radps": float(p0.v[0]),
-                   "dtheta12_radps": float(p0.v[0] + p0.v[1])},
-        )  # fmt: skip
+        try:
+            # From the plan's touch-down, each later foot where the plan puts it.
+            scenario = scenario_at_plan_start(scenario, plan)
+        except ValueError as exc:
+            fail(f"--plan: {plan_path}: {exc}")
         reference = PlanReference(plan)
     return scenario, reference

@@ -100,3 +100,27 @@ def plan_from_scenario(
         params, start, end, duration, end_leg_angle_rad=end_angle if end is None else None, options=opts,
         spring=spring, guess=guess, progress=progress,
     )  # fmt: skip
+
+
+def scenario_at_plan_start(scenario: Any, plan: Plan) -> Any:
+    """The scenario walking the plan's gait geometry: it starts at the plan's touch-down state and
+    places each later foot at the plan's touch-down leg inclination (``walk.touchdown_phi1_rad``,
+    eq 25), validated again. A time-indexed plan is a reference only from its own start.
+
+    Raises:
+        ValueError: the plan did not succeed, or it was made for another leg length.
+    """
+    from ..problem_file import parse_problem
+
+    if not plan.success:
+        raise ValueError(f"the plan did not succeed (status {plan.status}); its values are not a reference")
+    if abs(plan.params.l_m - scenario.leg_params().l_m) > 1e-12:
+        raise ValueError(f"the plan is for l = {plan.params.l_m} m but the scenario's leg has l = {scenario.leg_params().l_m} m")
+    p0 = plan.sample(0.0)
+    data = scenario.model_dump()
+    data["start"] = {
+        "theta1_rad": float(p0.q[0]), "theta2_rad": float(p0.q[1]),
+        "dtheta1_radps": float(p0.v[0]), "dtheta12_radps": float(p0.v[0] + p0.v[1]),
+    }  # fmt: skip
+    data["walk"]["touchdown_phi1_rad"] = 0.5 * math.pi - float(p0.q[0] + 0.5 * p0.q[1])
+    return parse_problem(data, "plan start")
