@@ -16,6 +16,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .results import publish_atomic
+
 __all__ = [
     "columns_of",
     "stick_diagram",
@@ -51,7 +53,7 @@ def _save(fig, path: str | Path) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
+        publish_atomic(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -31,6 +31,7 @@ __all__ = [
     "read_csv_columns",
     "write_json_atomic",
     "write_text_atomic",
+    "publish_atomic",
 ]
 
 #: Columns of every time-series CSV, in order (CONVENTIONS.md); extra columns follow.
@@ -124,6 +125,24 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
+def _file_mode() -> int:
+    """Permissions a plain ``open()`` would give a new file (0666 less the umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def publish_atomic(tmp: str | Path, path: str | Path) -> Path:
+    """Rename a finished same-directory temporary file over ``path``, with ordinary permissions.
+
+    ``tempfile.mkstemp`` creates files readable by their owner only; results are
+    meant to be shared (a lab folder), so they get the mode ``open()`` would give.
+    """
+    os.chmod(tmp, _file_mode())
+    os.replace(tmp, path)
+    return Path(path)
+
+
 def write_text_atomic(path: str | Path, text: str) -> Path:
     """Write ``text`` to ``path`` atomically (same-directory temporary file, fsync, rename)."""
     path = Path(path)
@@ -134,7 +153,7 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        publish_atomic(tmp, path)
     except BaseException:
         try:
             os.unlink(tmp)

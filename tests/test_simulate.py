@@ -215,3 +215,17 @@ def test_max_duration_keeps_the_whole_run(paper_model):
     tr = simulate_stance(paper_model, _Const(tau=(0.0, 0.0)), [1.4, 1.2], [0.0, 0.0], max_duration_s=0.05,
                          min_leg_length_m=0.05, floor_m=-1.0)  # fmt: skip
     assert tr.status == "max_duration" and abs(tr.columns["t_s"][-1] - 0.05) < 1e-12
+
+
+def test_written_files_get_ordinary_permissions(tmp_path, paper_run):
+    """Atomic writes must not leave owner-only files (mkstemp's 0600) in a shared results folder."""
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        csv_path, json_path = paper_run.write(tmp_path, "perm")
+    finally:
+        os.umask(old)
+    for p in (csv_path, json_path):
+        assert stat.S_IMODE(p.stat().st_mode) == 0o644

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..results import publish_atomic
 from .plan import Plan
 
 __all__ = ["replay_intervals", "plot_plan"]
@@ -92,7 +93,7 @@ def plot_plan(plan: Plan, path: str | Path, dense_dt_s: float = 0.002) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
+        publish_atomic(tmp, path)
     finally:
         plt.close(fig)
         if os.path.exists(tmp):
