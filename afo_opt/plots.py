@@ -291,7 +291,7 @@ def compare_overlays(comparison: Any, out_dir: str | Path) -> dict[str, Path]:
         axes[0].plot(c["t_s"], c["tau1_Nm"], lw=1.0, label=label(r))
         axes[1].plot(c["t_s"], c["tau12_Nm"], lw=1.0, label=label(r))
     lim = sc.stance.torque_limit_Nm
-    for ax, name in zip(axes, ("tau1 (monoarticular ankle) [N m]", "tau12 (biarticular) [N m]")):
+    for ax, name in zip(axes, ("tau1 (monoarticular ankle) [N m]", "tau12 (biarticular; spring in\nthe passive variants, unlimited) [N m]")):
         if lim is not None:
             ax.axhline(lim, color="k", ls=":", lw=0.8)
             ax.axhline(-lim, color="k", ls=":", lw=0.8)

@@ -465,7 +465,7 @@ class Scenario(_Section):
     """One validated scenario; the library objects come from its ``to_*`` helpers."""
 
     job: Literal["simulate", "plan", "compare"] = "simulate"
-    name: str = "scenario"
+    name: str = "paper"
     model: ModelSection = ModelSection()
     start: StartSection = StartSection()
     stance: StanceSection = StanceSection()

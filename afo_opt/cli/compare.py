@@ -23,7 +23,7 @@ def default_scenario():
 
 BUILTIN_SCENARIO = {
     "job": "compare",
-    "name": "compare-1.0",
+    "name": "compare",
     "stance": {"speed_mps": 1.0, "omega_radps": 50.0, "control_rate_Hz": 1000.0, "torque_limit_Nm": 200.0},
     "controller": {"K_fix_Nmprad": 550.0, "theta12_0_rad": 1.72},
     "walk": {"steps": 10, "fixed_point": "pendulum", "step_angle_rad": 0.8},
@@ -143,17 +143,13 @@ def _print_table(comparison) -> None:
         ("peak_friction_use", "mu\nneed", ".2f"),
         ("qp_fallbacks", "QP\nfall-\nbacks", None),
     ]
-    for key, header, _fmt in columns:
-        if key in ("variant", "status"):
-            table.add_column(header, justify="left", no_wrap=True, min_width=10 if key == "variant" else 6)
-        else:
-            table.add_column(header, justify="right")
+    rows = []
     for row in comparison.rows():
         cells = []
         for key, _, fmt in columns:
             value = row[key]
             if key == "status":
-                cells.append("[green]ok" if row["success"] else "[red]fell")
+                cells.append("ok" if row["success"] else "fell")
             elif fmt is None:
                 cells.append(str(value))
             elif isinstance(value, float) and not math.isfinite(value):
@@ -164,12 +160,24 @@ def _print_table(comparison) -> None:
                 cells.append(f"{100 * value:.1f}")
             else:
                 cells.append(format(value, fmt))
+        rows.append(cells)
+    # A number is never cut short: each column is at least as wide as its widest cell
+    # (rich would otherwise shrink columns with an ellipsis to fit an 80-column terminal).
+    for c, (key, header, _fmt) in enumerate(columns):
+        width = max([len(r[c]) for r in rows] + [max(len(h) for h in header.split("\n"))])
+        table.add_column(header, justify="left" if key in ("variant", "status") else "right", no_wrap=True,
+                         min_width=width)  # fmt: skip
+    for cells in rows:
+        cells[1] = ("[green]" if cells[1] == "ok" else "[red]") + cells[1]
         table.add_row(*cells)
-    console.print(table)
+    # Wider than the terminal rather than cut: every column keeps its numbers whole.
+    needed = sum(col.min_width + 3 for col in table.columns)
+    console.print(table, width=max(console.width, needed), crop=False)
     console.print(
-        "m/s: mean forward speed; RMS errors against the reference; motor: positive work of the active "
-        "actuators (a passive spring's is free); at limit: share of time at the torque limit; mu need: "
-        "friction the foot needs. All columns and more in compare.csv.",
+        "m/s: mean forward speed; RMS errors against the reference; tau12 of the passive variants is the "
+        "spring (never limited); motor: positive work of the active actuators (a passive spring's is free); "
+        "at limit: share of time at the torque limit; mu need: friction the foot needs. "
+        "All columns and more in compare.csv.",
         markup=False, highlight=False,
     )
     for r in comparison.results:

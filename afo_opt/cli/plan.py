@@ -15,7 +15,7 @@ def plan(
     speed: Optional[float] = typer.Option(None, "--speed", help="Mean forward speed of the periodic step, m/s (default: problem file, 1.0)."),
     passive: bool = typer.Option(False, "--passive", help="tau12 is the biarticular spring K_fix (theta12_0 - theta12) (eq 13-14)."),
     optimize_spring: bool = typer.Option(False, "--optimize-spring", help="Co-design: optimise K_fix and theta12_0 with the trajectory."),
-    problem: Optional[Path] = typer.Option(None, "--problem", "-p", help="Problem file (TOML) with a [plan] section."),
+    problem: Optional[Path] = typer.Option(None, "--problem", "-p", help="Problem file (TOML) with a \\[plan] section."),
     out: Path = typer.Option(Path("out/plan"), "--out", "-o", help="Output directory (plan.json, CSVs, plan.png)."),
     kind: Optional[str] = typer.Option(None, "--kind", help="periodic-step | stance (default: problem file, periodic-step)."),
     intervals: Optional[int] = typer.Option(None, "--intervals", "-n", help="Mesh intervals (default 50)."),

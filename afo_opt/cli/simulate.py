@@ -71,6 +71,8 @@ def simulate(
 
     from ..controllers.factory import controller_kinds
 
+    if controller is not None and controller not in controller_kinds():
+        fail(f"--controller: unknown kind {controller!r}; valid kinds: {', '.join(controller_kinds())}")
     scenario = load_scenario(problem)
     scenario = scenario_with_overrides(
         scenario,
@@ -115,6 +117,8 @@ def _print_summary(traj, kind: str, csv_path: Path, json_path: Path, n_png: int)
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_row("status", ("[green]" if traj.success else "[red]") + traj.status)
+    limit = traj.meta.get("torque_limit_Nm")
+    table.add_row("torque limit", "none (unlimited actuators)" if limit is None else f"{limit:g} N m per actuator")
     table.add_row("duration_s", f"{s['duration_s']:.4f}")
     table.add_row("steps", str(s["n_steps"]))
     speeds = [st["mean_speed_mps"] for st in s["steps"] if st.get("mean_speed_mps") is not None]
