@@ -117,7 +117,7 @@ def test_shipped_studies_load(name):
     from pathlib import Path
 
     st = load_study(Path(__file__).parent.parent / "problems" / f"{name}.toml")
-    n = {"paper-stance": 2, "paper-walk": 2, "speed-sweep": 11, "spring-grid": 35, "patient-study": 20}[name]
+    n = {"paper-stance": 2, "paper-walk": 2, "speed-sweep": 11, "spring-grid": 30, "patient-study": 20}[name]
     assert len(st.cases) == n and len({c.key for c in st.cases}) == n
 
 
