@@ -397,7 +397,7 @@ class PlanSection(_Section):
     theta12_0_max_rad: float = 4.0
     tol: float = Field(1e-8, gt=0.0)
     max_iter: int = Field(500, ge=1)
-    codegen: bool = False  # compile the solver to C once (gcc, tens of seconds) and cache it on disk
+    codegen: bool = False  # compile the solver to C once (gcc, 1-2 minutes) and cache it on disk
 
     @field_validator(
         "speed_mps", "step_time_s", "duration_s", "end_theta1_rad", "end_theta2_rad", "end_dtheta1_radps",

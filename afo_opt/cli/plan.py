@@ -24,7 +24,7 @@ def plan(
     step_time: Optional[float] = typer.Option(None, "--step-time", help="Fix the step time (cadence), s; default free in bounds."),
     guess: Optional[str] = typer.Option(None, "--guess", help="Initial guess: kinematic (default), pd (simulated paper PD law) or a previous plan (directory or plan.json)."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write plan.png."),
-    codegen: bool = typer.Option(False, "--codegen", help="Compile the solver to C once (tens of seconds) and reuse it from the disk cache."),
+    codegen: bool = typer.Option(False, "--codegen", help="Compile the solver to C once (1-2 minutes) and reuse it from the disk cache."),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="Show the solver's output."),
 ) -> None:
     """Design a stance or periodic step minimising actuator effort; write CSV, JSON and plots."""

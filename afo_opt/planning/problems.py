@@ -120,7 +120,7 @@ class PlanOptions:
     paper's ``lm_ref``, so plans stay clear of the leg coordinates' straight-knee singularity);
     ``leg_length_bounds_frac=None`` and ``hip_min_y_m=None`` drop
     those path constraints. ``codegen=True`` compiles the solver's functions to C
-    (gcc, tens of seconds once) and caches the compiled solver on disk, keyed by a
+    (gcc, 1-2 minutes, once) and caches the compiled solver on disk, keyed by a
     hash of the problem and of the planner's source (see :func:`cache_dir`). ``verbose`` lets the solver print (off by default).
     """
 
