@@ -68,11 +68,15 @@ def plot_plan(plan: Plan, path: str | Path, dense_dt_s: float = 0.002) -> Path:
     ax.plot(d["t_s"], d["v_ly_mps"], label=r"$v_{ly}$ [m/s]")
     ax.plot(d["t_s"], d["v_lx_mps"], label=r"$v_{lx}$ [m/s]")
     ax.legend(fontsize=8)
-    ax.set_ylabel("leg coordinates")
+    ax.set_ylabel("leg coordinates [m], [m/s]")
     ax = axs[1, 0]
     ax.plot(d["t_s"], d["tau1_Nm"], label=r"$\tau_1$")
     ax.plot(d["t_s"], d["tau12_Nm"], label=r"$\tau_{12}$" + (" (spring)" if plan.spring else ""))
-    ax.set_ylabel("torque [N m]")
+    limit = (plan.options or {}).get("torque_limit_Nm")
+    if limit:
+        for sgn in (1, -1):
+            ax.axhline(sgn * limit, color="k", ls=":", lw=0.8)
+    ax.set_ylabel("torque [N m]" + (f" (dotted: +-{limit:g} limit)" if limit else ""))
     ax.set_xlabel("t [s]")
     ax.legend(fontsize=8)
     ax = axs[1, 1]
@@ -81,9 +85,11 @@ def plot_plan(plan: Plan, path: str | Path, dense_dt_s: float = 0.002) -> Path:
     ax.set_ylabel("ground reaction [N]")
     ax.set_xlabel("t [s]")
     ax.legend(fontsize=8)
-    title = f"{plan.kind}: {plan.status}, J = {plan.objective:.4g}, T = {plan.duration_s:.3f} s"
+    title = f"{plan.kind}: {plan.status}, J = {plan.objective:.4g} (weighted N^2 m^2 s), T = {plan.duration_s:.3f} s"
     if plan.step_length_m is not None:
         title += f", d = {plan.step_length_m:.3f} m"
+    if plan.speed_mps is not None:
+        title += f", {plan.speed_mps:.2f} m/s"
     if plan.spring:
         title += f", K = {plan.spring['K_fix_Nmprad']:.0f} N m/rad, th12_0 = {plan.spring['theta12_0_rad']:.3f}"
     fig.suptitle(title, fontsize=10)
