@@ -103,7 +103,7 @@ def test_missing_file_and_bad_options_exit_2(tmp_path):
     assert not (tmp_path / "out").exists()
     (tmp_path / "file").write_text("mine")
     r = run("batch", str(f), "--out", str(tmp_path / "file"), "--job", "statics")
-    assert r.returncode == 2 and r.stderr.strip() == f"error: {tmp_path / 'file'}: --out exists and is not a directory"
+    assert r.returncode == 2 and r.stderr.strip() == f"error: --out: {tmp_path / 'file'} exists and is not a directory"
     assert (tmp_path / "file").read_text() == "mine"
 
 

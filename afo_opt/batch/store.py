@@ -111,7 +111,7 @@ class ReportStore:
         import fcntl
 
         if self.out_dir.exists() and not self.out_dir.is_dir():
-            raise StoreError(f"{self.out_dir}: --out exists and is not a directory")
+            raise StoreError(f"--out: {self.out_dir} exists and is not a directory")
         self.out_dir.mkdir(parents=True, exist_ok=True)
         fh = open(self.out_dir / LOCK_FILE, "a+")
         try:
