@@ -132,5 +132,11 @@ def _print_summary(traj, kind: str, csv_path: Path, json_path: Path, n_png: int)
         if key in s["counters"]:
             table.add_row(key, str(s["counters"][key]))
     console.print(table)
+    if s["counters"].get("guard_activations"):
+        console.print(
+            "guard_activations: control ticks at which eq 15's variable gain left its bounds (its denominator "
+            "vanishes when the velocity is tracked, erratum E2) and the guard rule acted (docs/simulation.md).",
+            markup=False, highlight=False,
+        )
     console.print(f"{traj.message}", markup=False, highlight=False, soft_wrap=True)
     console.print(f"wrote {csv_path}, {json_path} and {n_png} figures", markup=False, highlight=False, soft_wrap=True)
