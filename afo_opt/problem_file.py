@@ -61,12 +61,13 @@ Sections (all keys optional)::
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 import re
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator, model_validator
 
 from .params import LegParameters, ParameterError
 
@@ -108,29 +109,9 @@ class _Section(BaseModel):
         return self
 
 
-def _finite(name: str, value: float) -> float:
-    if not math.isfinite(value):
-        raise ValueError(f"must be finite, got {value!r}")
-    return value
-
-
-class ModelSection(_Section):
-    """The leg's physical parameters (Table I defaults); see :class:`LegParameters`."""
-
-    m0_kg: float = 50.0
-    m1_kg: float = 1.8
-    m2_kg: float = 3.6
-    l1_m: float = 0.4
-    l2_m: float = 0.4
-    I1_kgm2: float = 0.217
-    I2_kgm2: float = 0.434
-    com1_frac: float = 0.5
-    com2_frac: float = 0.5
-    g_mps2: float = 9.8
-    lm_ref_m: float = 0.78
-
+class _ModelSectionBase(_Section):
     @model_validator(mode="after")
-    def _physical(self) -> "ModelSection":
+    def _physical(self) -> "_ModelSectionBase":
         try:
             self.to_params()
         except ParameterError as exc:
@@ -139,6 +120,15 @@ class ModelSection(_Section):
 
     def to_params(self) -> LegParameters:
         return LegParameters(**self.model_dump())
+
+
+# The keys and defaults are LegParameters' own (Table I), so the two can never drift apart.
+ModelSection = create_model(
+    "ModelSection",
+    __base__=_ModelSectionBase,
+    __doc__="The leg's physical parameters (Table I defaults); see :class:`LegParameters`.",
+    **{f.name: (float, f.default) for f in fields(LegParameters)},
+)
 
 
 class StartSection(_Section):
